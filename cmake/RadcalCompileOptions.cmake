@@ -1,0 +1,28 @@
+# Compile options shared by every radcal target, applied through the
+# radcal_compile_options interface library so that third-party code is untouched.
+add_library(radcal_compile_options INTERFACE)
+target_compile_options(radcal_compile_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+  -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  -Wimplicit-fallthrough)
+if(RADCAL_WERROR)
+  target_compile_options(radcal_compile_options INTERFACE -Werror)
+endif()
+if(RADCAL_SANITIZE)
+  target_compile_options(radcal_compile_options INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(radcal_compile_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# radcal_add_test(<name> SOURCES <files...> LIBS <targets...>)
+# One GoogleTest executable per module; cases are discovered so ctest shows each.
+function(radcal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
+                                        radcal_compile_options)
+  target_compile_definitions(${name} PRIVATE
+    RADCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RADCAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()

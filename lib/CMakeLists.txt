@@ -1,0 +1,7 @@
+# The core library: one target per module, public headers under lib/include/radcal/<module>/.
+# Nothing here depends on drivers, middleware, sockets or threads.
+add_subdirectory(src/core)
+add_subdirectory(src/geometry)
+add_subdirectory(src/spline)
+add_subdirectory(src/io)
+add_subdirectory(src/sim)

@@ -1,0 +1,1 @@
+# the radcal command-line tool
