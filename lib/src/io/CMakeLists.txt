@@ -1,3 +1,13 @@
-# radcal_io: strict readers and writers for the file formats radcal exchanges.
-add_library(radcal_io INTERFACE)
-target_link_libraries(radcal_io INTERFACE radcal_core)
+# radcal_io: strict readers and writers for the file formats radcal exchanges
+# (decimal time, TUM poses, radar CSV, candump logs, raw byte captures), all written atomically.
+add_library(radcal_io STATIC
+  atomic_file.cpp
+  byte_capture.cpp
+  can_frame.cpp
+  candump.cpp
+  chunked_byte_reader.cpp
+  decimal_time.cpp
+  radar_csv.cpp
+  text_input.cpp
+  tum_poses.cpp)
+target_link_libraries(radcal_io PUBLIC radcal_core Eigen3::Eigen PRIVATE radcal_compile_options)

@@ -1,0 +1,140 @@
+#include "radcal/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <random>
+#include <string>
+#include <system_error>
+
+namespace radcal::io {
+
+namespace {
+
+std::string ErrnoText(int error_number) {
+  return std::generic_category().message(error_number);
+}
+
+Error OsError(const std::filesystem::path& path, std::string_view step, int error_number) {
+  const ErrorCode code = error_number == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIoError;
+  return Error{code, path.string() + ": " + std::string(step) + ": " + ErrnoText(error_number)};
+}
+
+/// Closes the descriptor and removes the temporary file unless Release() was called.
+class TemporaryFile {
+ public:
+  TemporaryFile(int fd, std::filesystem::path path) : fd_(fd), path_(std::move(path)) {}
+  TemporaryFile(const TemporaryFile&) = delete;
+  TemporaryFile& operator=(const TemporaryFile&) = delete;
+  ~TemporaryFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!path_.empty()) ::unlink(path_.c_str());
+  }
+
+  int fd() const { return fd_; }
+  const std::filesystem::path& path() const { return path_; }
+
+  /// Closes the descriptor, reporting the error that close() may be the first to see (NFS).
+  int Close() {
+    const int result = ::close(fd_);
+    fd_ = -1;
+    return result;
+  }
+  void ForgetPath() { path_.clear(); }
+
+ private:
+  int fd_;
+  std::filesystem::path path_;
+};
+
+/// A name no other writer uses at the same time: the process id, a per-process counter and a
+/// random number, so that two threads, two processes or a stale file from a crash never collide.
+std::filesystem::path TemporaryNameFor(const std::filesystem::path& path) {
+  static std::atomic<std::uint64_t> counter{0};
+  thread_local std::mt19937_64 random_bits{std::random_device{}()};
+  // Built by appending: GCC 12 reports a false -Wrestrict on `"." + std::string`.
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".tmp.";
+  name += std::to_string(::getpid());
+  name += '.';
+  name += std::to_string(counter.fetch_add(1));
+  name += '.';
+  name += std::to_string(random_bits() % 1'000'000);
+  std::filesystem::path temporary = path;
+  temporary.replace_filename(name);
+  return temporary;
+}
+
+Status WriteAll(int fd, const char* data, std::size_t size, const std::filesystem::path& path) {
+  while (size > 0) {
+    const ssize_t written = ::write(fd, data, size);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      return OsError(path, "write", errno);
+    }
+    data += written;
+    size -= static_cast<std::size_t>(written);
+  }
+  return Status::Ok();
+}
+
+/// Makes the rename durable: the directory entry lives in the folder, not in the file.
+Status SyncFolder(const std::filesystem::path& folder, const std::filesystem::path& path) {
+  const int dir_fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd < 0) return OsError(path, "open folder for fsync", errno);
+  const int result = ::fsync(dir_fd);
+  const int sync_errno = errno;
+  ::close(dir_fd);
+  // Some file systems cannot fsync a directory; the data itself is already synced.
+  if (result != 0 && sync_errno != EINVAL && sync_errno != EROFS) {
+    return OsError(path, "fsync folder", sync_errno);
+  }
+  return Status::Ok();
+}
+
+Status WriteBytes(const std::filesystem::path& path, const char* data, std::size_t size) {
+  if (path.filename().empty()) {
+    return Error{ErrorCode::kInvalidArgument, path.string() + ": not a file name"};
+  }
+  const std::filesystem::path folder =
+      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+
+  constexpr int kMaxAttempts = 16;
+  int fd = -1;
+  std::filesystem::path temporary_path;
+  for (int attempt = 0; attempt < kMaxAttempts && fd < 0; ++attempt) {
+    temporary_path = TemporaryNameFor(path);
+    // 0666 filtered by the umask: the permissions any new file would get.
+    fd = ::open(temporary_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) return OsError(path, "create temporary file", errno);
+  }
+  if (fd < 0) return OsError(path, "create temporary file", EEXIST);
+  TemporaryFile temporary(fd, temporary_path);
+
+  if (Status status = WriteAll(temporary.fd(), data, size, path); !status.ok()) return status;
+  if (::fsync(temporary.fd()) != 0) return OsError(path, "fsync", errno);
+  if (temporary.Close() != 0) return OsError(path, "close", errno);
+  if (::rename(temporary.path().c_str(), path.c_str()) != 0) {
+    return OsError(path, "rename temporary file over it", errno);
+  }
+  temporary.ForgetPath();
+  return SyncFolder(folder, path);
+}
+
+}  // namespace
+
+Status WriteFileAtomically(const std::filesystem::path& path, std::string_view contents) {
+  return WriteBytes(path, contents.data(), contents.size());
+}
+
+Status WriteFileAtomically(const std::filesystem::path& path,
+                           std::span<const std::uint8_t> contents) {
+  // Bytes and chars have the same object representation; write(2) takes either.
+  return WriteBytes(path, reinterpret_cast<const char*>(contents.data()), contents.size());
+}
+
+}  // namespace radcal::io

@@ -1,0 +1,219 @@
+#include "radcal/io/tum_poses.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "temp_folder.hpp"
+
+namespace radcal::io {
+namespace {
+
+using testing::TempFolder;
+using testing::WriteWholeFile;
+
+Result<std::vector<StampedPose>> ReadText(const std::string& text) {
+  std::istringstream in(text);
+  return ReadTumPoses(in, "poses.txt");
+}
+
+void ExpectBitIdentical(double expected, double actual, const char* what) {
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(expected), std::bit_cast<std::uint64_t>(actual))
+      << what << ": " << expected << " vs " << actual;
+}
+
+std::vector<StampedPose> RandomTrajectory(std::size_t count) {
+  std::mt19937_64 random(42);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_int_distribution<std::int64_t> step_ns(1, 50'000'000);
+  std::vector<StampedPose> poses;
+  std::int64_t t_ns = 1'700'000'000'123'456'789;
+  for (std::size_t i = 0; i < count; ++i) {
+    StampedPose pose;
+    pose.stamp = Timestamp(t_ns);
+    t_ns += step_ns(random);
+    pose.p_world_body = Eigen::Vector3d(gauss(random), 1e6 * gauss(random), 1e-9 * gauss(random));
+    pose.q_world_body =
+        Eigen::Quaterniond(gauss(random), gauss(random), gauss(random), gauss(random)).normalized();
+    poses.push_back(pose);
+  }
+  // Values that need all 17 significant digits or sit at the ends of the double range.
+  poses[0].p_world_body = Eigen::Vector3d(0.1, 1.0 / 3.0, -1.2345678901234567e8);
+  poses[1].p_world_body = Eigen::Vector3d(5e-324, -1.7976931348623157e308, -0.0);
+  return poses;
+}
+
+TEST(TumPoses, WriteThenReadIsBitExact) {
+  TempFolder folder;
+  const auto path = folder.path() / "poses.txt";
+  const std::vector<StampedPose> poses = RandomTrajectory(500);
+  ASSERT_TRUE(WriteTumPoses(path, poses).ok());
+  const Result<std::vector<StampedPose>> read = ReadTumPoses(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ((*read)[i].stamp.ns(), poses[i].stamp.ns());
+    for (int k = 0; k < 3; ++k) {
+      ExpectBitIdentical(poses[i].p_world_body[k], (*read)[i].p_world_body[k], "position");
+    }
+    for (int k = 0; k < 4; ++k) {
+      ExpectBitIdentical(poses[i].q_world_body.coeffs()[k], (*read)[i].q_world_body.coeffs()[k],
+                         "quaternion");
+    }
+  }
+  EXPECT_EQ(folder.Entries(), (std::set<std::string>{"poses.txt"}));
+}
+
+TEST(TumPoses, WritesTumOrderWithNineFractionalDigits) {
+  StampedPose pose;
+  pose.stamp = Timestamp(1'700'000'000'123'456'789);
+  pose.p_world_body = Eigen::Vector3d(1.5, -2, 0.1);
+  pose.q_world_body = Eigen::Quaterniond(0, 1, 0, 0);  // (w, x, y, z): 180 deg about x
+  const Result<std::string> text = FormatTumPoses(std::vector<StampedPose>{pose});
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(*text, "1700000000.123456789 1.5 -2 0.1 1 0 0 0\n");
+}
+
+TEST(TumPoses, SkipsCommentsAndBlankLinesAndAcceptsTabsCrlfAndNoFinalNewline) {
+  const Result<std::vector<StampedPose>> read = ReadText(
+      "# timestamp tx ty tz qx qy qz qw\n"
+      "\n"
+      "   \t\n"
+      "  # indented comment\n"
+      "1.0\t0 0 0  0 0 0 1\r\n"
+      "2.5 1 2 3 0 0 0.7071067811865476 0.7071067811865476");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), 2u);
+  EXPECT_EQ((*read)[0].stamp.ns(), 1'000'000'000);
+  EXPECT_EQ((*read)[1].stamp.ns(), 2'500'000'000);
+  EXPECT_EQ((*read)[1].p_world_body, Eigen::Vector3d(1, 2, 3));
+  // TUM order x y z w: a rotation about z.
+  EXPECT_DOUBLE_EQ((*read)[1].q_world_body.z(), 0.7071067811865476);
+  EXPECT_DOUBLE_EQ((*read)[1].q_world_body.w(), 0.7071067811865476);
+  EXPECT_EQ((*read)[1].q_world_body.x(), 0.0);
+}
+
+TEST(TumPoses, NormalisesAQuaternionWithinTolerance) {
+  const Result<std::vector<StampedPose>> read = ReadText("1 0 0 0 0 0 0.6 0.8004\n");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  const Eigen::Quaterniond& q = (*read)[0].q_world_body;
+  // Normalisation divides by the norm 1.00032...; the result is unit to rounding (a few eps).
+  EXPECT_NEAR(q.norm(), 1.0, 4e-16);
+  EXPECT_NEAR(q.z(), 0.6 / std::hypot(0.6, 0.8004), 1e-16);
+  EXPECT_NEAR(q.w(), 0.8004 / std::hypot(0.6, 0.8004), 1e-16);
+}
+
+struct MalformedCase {
+  const char* name;
+  std::string text;
+  std::string message;
+};
+
+TEST(TumPoses, RejectsMalformedInputWithLineAndExpectedVersusFound) {
+  const std::string kGood = "1.0 0 0 0 0 0 0 1\n";
+  const MalformedCase cases[] = {
+      {"seven fields", kGood + "2.0 0 0 0 0 0 1\n",
+       "poses.txt:2: expected 8 fields (timestamp tx ty tz qx qy qz qw), found 7"},
+      {"nine fields", "1.0 0 0 0 0 0 0 1 5\n",
+       "poses.txt:1: expected 8 fields (timestamp tx ty tz qx qy qz qw), found 9"},
+      {"comma separated", "1.0,0,0,0,0,0,0,1\n",
+       "poses.txt:1: expected 8 fields (timestamp tx ty tz qx qy qz qw), found 1"},
+      {"non-numeric", "1.0 0 abc 0 0 0 0 1\n",
+       "poses.txt:1: expected a number for ty, found 'abc'"},
+      {"trailing garbage", "1.0 0 0 0 0 0 0 1x\n",
+       "poses.txt:1: expected a number for qw, found '1x'"},
+      {"nan", "1.0 0 0 nan 0 0 0 1\n", "poses.txt:1: expected a finite number for tz, found 'nan'"},
+      {"inf", "1.0 inf 0 0 0 0 0 1\n", "poses.txt:1: expected a finite number for tx, found 'inf'"},
+      {"overflow", "1.0 1e999 0 0 0 0 0 1\n",
+       "poses.txt:1: expected a number within double range for tx, found '1e999'"},
+      {"exponent timestamp", "1.7e9 0 0 0 0 0 0 1\n",
+       "poses.txt:1: timestamp: expected decimal seconds like 1700000000.123456789 (optional sign, "
+       "digits, optional point and up to 9 fractional digits, no exponent), found '1.7e9'"},
+      {"nan timestamp", "nan 0 0 0 0 0 0 1\n",
+       "poses.txt:1: timestamp: expected decimal seconds like 1700000000.123456789 (optional sign, "
+       "digits, optional point and up to 9 fractional digits, no exponent), found 'nan'"},
+      {"time backwards", "2.0 0 0 0 0 0 0 1\n# comment\n1.0 0 0 0 0 0 0 1\n",
+       "poses.txt:3: expected a timestamp after 2.000000000 (line 1), found the earlier time "
+       "1.000000000; timestamps must strictly increase"},
+      {"duplicate time", kGood + "1.5 0 0 0 0 0 0 1\n1.500000000 0 0 0 0 0 0 1\n",
+       "poses.txt:3: expected a timestamp after 1.500000000 (line 2), found the same time "
+       "1.500000000; timestamps must strictly increase"},
+      {"short quaternion", "1.0 0 0 0 0 0 0 0.9\n",
+       "poses.txt:1: expected a unit quaternion (norm within 1e-3 of 1), found norm 0.9"},
+      {"zero quaternion", "1.0 0 0 0 0 0 0 0\n",
+       "poses.txt:1: expected a unit quaternion (norm within 1e-3 of 1), found norm 0"},
+      {"just outside tolerance", "1.0 0 0 0 0 0 0 1.0011\n",
+       "poses.txt:1: expected a unit quaternion (norm within 1e-3 of 1), found norm 1.0011"},
+      {"truncated last line", kGood + "2.0 0 0 0 0",
+       "poses.txt:2: expected 8 fields (timestamp tx ty tz qx qy qz qw), found 5"},
+  };
+  for (const MalformedCase& c : cases) {
+    const Result<std::vector<StampedPose>> read = ReadText(c.text);
+    ASSERT_FALSE(read.ok()) << c.name;
+    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
+    EXPECT_EQ(read.error().message, c.message) << c.name;
+  }
+}
+
+TEST(TumPoses, CompleteLastLineWithoutNewlineIsRead) {
+  const Result<std::vector<StampedPose>> read = ReadText("1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_EQ(read->size(), 2u);
+}
+
+TEST(TumPoses, MissingFileIsNotFound) {
+  TempFolder folder;
+  const auto path = folder.path() / "missing.txt";
+  const Result<std::vector<StampedPose>> read = ReadTumPoses(path);
+  ASSERT_FALSE(read.ok());
+  EXPECT_EQ(read.error().code, ErrorCode::kNotFound);
+  EXPECT_EQ(read.error().message, path.string() + ": no such file");
+}
+
+TEST(TumPoses, ErrorMessagesNameTheFilePath) {
+  TempFolder folder;
+  const auto path = folder.path() / "poses.txt";
+  WriteWholeFile(path, "1 0 0 0 0 0 0 1\n2 0 0\n");
+  const Result<std::vector<StampedPose>> read = ReadTumPoses(path);
+  ASSERT_FALSE(read.ok());
+  EXPECT_EQ(read.error().message, path.string() +
+                                      ":2: expected 8 fields (timestamp tx ty tz qx qy qz qw), "
+                                      "found 3");
+}
+
+TEST(TumPoses, WriterRefusesWhatTheReaderWouldReject) {
+  std::vector<StampedPose> poses(2);
+  poses[0].stamp = Timestamp(10);
+  poses[1].stamp = Timestamp(10);
+  Result<std::string> text = FormatTumPoses(poses);
+  ASSERT_FALSE(text.ok());
+  EXPECT_EQ(text.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(text.error().message, "pose 1: timestamp 0.000000010 is not after 0.000000010");
+
+  poses[1].stamp = Timestamp(20);
+  poses[1].p_world_body.y() = std::nan("");
+  text = FormatTumPoses(poses);
+  ASSERT_FALSE(text.ok());
+  EXPECT_EQ(text.error().message, "pose 1: position or quaternion is not finite");
+
+  poses[1].p_world_body.y() = 0;
+  poses[1].q_world_body = Eigen::Quaterniond(2, 0, 0, 0);
+  text = FormatTumPoses(poses);
+  ASSERT_FALSE(text.ok());
+  EXPECT_EQ(text.error().message, "pose 1: quaternion norm 2 is not within 1e-3 of 1");
+
+  TempFolder folder;
+  const Status status = WriteTumPoses(folder.path() / "bad.txt", poses);
+  ASSERT_FALSE(status.ok());
+  EXPECT_TRUE(folder.Entries().empty());
+}
+
+}  // namespace
+}  // namespace radcal::io
