@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine and runs radcal's test suite.
+#   scripts/test.sh          release build (warnings as errors) + all tests, incl. the format check
+#   scripts/test.sh asan     the same under AddressSanitizer + UndefinedBehaviorSanitizer
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset="${1:-release}"
+scripts/install-deps.sh
+cmake --workflow --preset "$preset"
