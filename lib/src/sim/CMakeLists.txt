@@ -1,3 +1,14 @@
 # radcal_sim: deterministic radar/camera scenario generator with ground truth.
-add_library(radcal_sim INTERFACE)
-target_link_libraries(radcal_sim INTERFACE radcal_geometry)
+add_library(radcal_sim STATIC
+  camera_simulator.cpp
+  kinematic_state.cpp
+  mounting.cpp
+  radar_simulator.cpp
+  random.cpp
+  scenario.cpp
+  scene.cpp
+  sensor_rig.cpp
+  trajectory.cpp)
+target_link_libraries(radcal_sim
+  PUBLIC radcal_geometry radcal_core
+  PRIVATE ${OpenCV_LIBS} radcal_compile_options)

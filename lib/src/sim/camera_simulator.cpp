@@ -1,0 +1,210 @@
+#include "radcal/sim/camera_simulator.hpp"
+
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
+
+#include "radcal/geometry/quaternion.hpp"
+#include "radcal/geometry/so3.hpp"
+
+namespace radcal::sim {
+namespace {
+
+bool Fail(std::string* error, const char* message) {
+  if (error) *error = message;
+  return false;
+}
+
+StampedPose ToStampedPose(Timestamp stamp, const geometry::SE3<double>& T_wc) {
+  StampedPose pose;
+  pose.stamp = stamp;
+  pose.q_world_body = geometry::QuaternionFromRotationMatrix<double>(T_wc.R);
+  pose.p_world_body = T_wc.t;
+  return pose;
+}
+
+/// Board pose in the scene: centred on the optical axis of the camera's rest pose, facing it, its
+/// axes parallel to the camera's (board x = image right, board y = image down).
+geometry::SE3<double> PlaceBoard(const CheckerboardOptions& board, const SensorRig& rig) {
+  const geometry::SE3<double> T_sc_rest = rig.trajectory().RestPose() * SensorRig::BodyFromCamera();
+  const double s = board.square_size_m;
+  const Eigen::Vector3d center_board(0.5 * (board.squares_x - 2) * s,
+                                     0.5 * (board.squares_y - 2) * s, 0.0);
+  geometry::SE3<double> T_s_board;
+  T_s_board.R = T_sc_rest.R;
+  T_s_board.t =
+      T_sc_rest * Eigen::Vector3d(0.0, 0.0, board.distance_m) - T_s_board.R * center_board;
+  return T_s_board;
+}
+
+class CheckerboardTracker {
+ public:
+  CheckerboardTracker(const CameraSimulatorOptions& options, double scale)
+      : options_(options),
+        corners_m_(CheckerboardCorners(options.board, options.board.square_size_m)) {
+    const PinholeIntrinsics& k = options.intrinsics;
+    camera_matrix_ =
+        (cv::Mat_<double>(3, 3) << k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0);
+    for (const Eigen::Vector3d& p :
+         CheckerboardCorners(options.board, options.board.square_size_m / scale)) {
+      told_corners_.emplace_back(p.x(), p.y(), p.z());
+    }
+    const double s = options.board.square_size_m;
+    const double x0 = -s;
+    const double x1 = (options.board.squares_x - 1) * s;
+    const double y0 = -s;
+    const double y1 = (options.board.squares_y - 1) * s;
+    outline_m_ = {Eigen::Vector3d(x0, y0, 0.0), Eigen::Vector3d(x1, y0, 0.0),
+                  Eigen::Vector3d(x1, y1, 0.0), Eigen::Vector3d(x0, y1, 0.0)};
+  }
+
+  /// T_board_c in told units, or nothing if the board is not fully visible or PnP fails.
+  std::optional<geometry::SE3<double>> Track(const geometry::SE3<double>& T_c_board,
+                                             Random& rng) const {
+    for (const Eigen::Vector3d& corner : outline_m_) {
+      if (!InsideImage(T_c_board * corner)) return std::nullopt;
+    }
+    std::vector<cv::Point2d> image_points;
+    image_points.reserve(corners_m_.size());
+    const double sigma = options_.board.corner_sigma_px;
+    for (const Eigen::Vector3d& corner : corners_m_) {
+      const Eigen::Vector2d uv = Project(T_c_board * corner);
+      const double du = rng.Gaussian(sigma);
+      const double dv = rng.Gaussian(sigma);
+      image_points.emplace_back(uv.x() + du, uv.y() + dv);
+    }
+    cv::Mat rvec;
+    cv::Mat tvec;
+    const cv::Mat no_distortion;
+    if (!cv::solvePnP(told_corners_, image_points, camera_matrix_, no_distortion, rvec, tvec, false,
+                      cv::SOLVEPNP_IPPE)) {
+      return std::nullopt;
+    }
+    cv::solvePnPRefineLM(told_corners_, image_points, camera_matrix_, no_distortion, rvec, tvec);
+    cv::Mat R_cv;
+    cv::Rodrigues(rvec, R_cv);
+    geometry::SE3<double> T_c_board_est;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) T_c_board_est.R(r, c) = R_cv.at<double>(r, c);
+      T_c_board_est.t[r] = tvec.at<double>(r);
+    }
+    if (!T_c_board_est.R.allFinite() || !T_c_board_est.t.allFinite()) return std::nullopt;
+    return T_c_board_est.Inverse();
+  }
+
+ private:
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_c) const {
+    const PinholeIntrinsics& k = options_.intrinsics;
+    return {k.fx_px * p_c.x() / p_c.z() + k.cx_px, k.fy_px * p_c.y() / p_c.z() + k.cy_px};
+  }
+
+  bool InsideImage(const Eigen::Vector3d& p_c) const {
+    if (p_c.z() < 0.05) return false;
+    const Eigen::Vector2d uv = Project(p_c);
+    const double m = options_.board.min_margin_px;
+    const PinholeIntrinsics& k = options_.intrinsics;
+    return uv.x() >= m && uv.y() >= m && uv.x() <= k.width_px - 1 - m &&
+           uv.y() <= k.height_px - 1 - m;
+  }
+
+  const CameraSimulatorOptions& options_;
+  std::vector<Eigen::Vector3d> corners_m_;
+  std::vector<cv::Point3d> told_corners_;
+  std::array<Eigen::Vector3d, 4> outline_m_;
+  cv::Mat camera_matrix_;
+};
+
+}  // namespace
+
+bool CameraSimulatorOptions::IsValid(std::string* error) const {
+  if (!(rate_hz > 0.0 && rate_hz <= 10000.0))
+    return Fail(error, "camera.rate_hz must be in (0, 10000]");
+  if (!(rotation_sigma_rad >= 0.0 && rotation_sigma_rad < 1.0)) {
+    return Fail(error, "camera.rotation_sigma_rad must be in [0, 1)");
+  }
+  if (!(translation_sigma_m >= 0.0 && std::isfinite(translation_sigma_m))) {
+    return Fail(error, "camera.translation_sigma_m must be finite and >= 0");
+  }
+  if (!(world_max_translation_m >= 0.0 && std::isfinite(world_max_translation_m))) {
+    return Fail(error, "camera.world_max_translation_m must be finite and >= 0");
+  }
+  const PinholeIntrinsics& k = intrinsics;
+  if (k.width_px <= 0 || k.height_px <= 0 || !(k.fx_px > 0.0) || !(k.fy_px > 0.0) ||
+      !std::isfinite(k.cx_px) || !std::isfinite(k.cy_px)) {
+    return Fail(error, "camera.intrinsics need a positive image size and focal lengths");
+  }
+  if (board.squares_x < 3 || board.squares_y < 3) {
+    return Fail(error, "camera.board needs at least 3 x 3 squares");
+  }
+  if (!(board.square_size_m > 0.0 && std::isfinite(board.square_size_m))) {
+    return Fail(error, "camera.board.square_size_m must be > 0");
+  }
+  if (!(board.distance_m > 0.1 && std::isfinite(board.distance_m))) {
+    return Fail(error, "camera.board.distance_m must be > 0.1");
+  }
+  if (!(board.corner_sigma_px >= 0.0 && board.corner_sigma_px < 10.0)) {
+    return Fail(error, "camera.board.corner_sigma_px must be in [0, 10)");
+  }
+  if (!(board.min_margin_px >= 0.0 && std::isfinite(board.min_margin_px))) {
+    return Fail(error, "camera.board.min_margin_px must be finite and >= 0");
+  }
+  return true;
+}
+
+std::vector<Eigen::Vector3d> CheckerboardCorners(const CheckerboardOptions& board,
+                                                 double square_size_m) {
+  std::vector<Eigen::Vector3d> corners;
+  corners.reserve(static_cast<std::size_t>((board.squares_x - 1) * (board.squares_y - 1)));
+  for (int j = 0; j < board.squares_y - 1; ++j) {
+    for (int i = 0; i < board.squares_x - 1; ++i) {
+      corners.emplace_back(i * square_size_m, j * square_size_m, 0.0);
+    }
+  }
+  return corners;
+}
+
+SimulatedCamera SimulateCamera(const CameraSimulatorOptions& options, const SensorRig& rig,
+                               double duration_s, double scale, Random& rng) {
+  assert(options.IsValid(nullptr));
+  assert(duration_s > 0.0 && scale > 0.0);
+  SimulatedCamera out;
+  const bool pnp = options.source == CameraPoseSource::kCheckerboardPnp;
+  std::optional<CheckerboardTracker> tracker;
+  if (pnp) {
+    out.T_ws = PlaceBoard(options.board, rig).Inverse();
+    tracker.emplace(options, scale);
+  } else {
+    out.T_ws.R = rng.Rotation();
+    const double m = options.world_max_translation_m;
+    for (int i = 0; i < 3; ++i) out.T_ws.t[i] = rng.Uniform(-m, m);
+  }
+  const double period_s = 1.0 / options.rate_hz;
+  for (std::size_t j = 0;; ++j) {
+    const double t_s = static_cast<double>(j) * period_s;
+    if (t_s >= duration_s) break;
+    const Timestamp stamp = rig.start() + DurationFromSeconds(t_s);
+    const geometry::SE3<double> T_sc = rig.CameraState(stamp).T_sx;
+    if (pnp) {
+      const std::optional<geometry::SE3<double>> T_wc =
+          tracker->Track((out.T_ws * T_sc).Inverse(), rng);
+      if (T_wc) {
+        out.poses.push_back(ToStampedPose(stamp, *T_wc));
+      } else {
+        ++out.frames_without_pose;
+      }
+      continue;
+    }
+    geometry::SE3<double> T_wc = out.T_ws * T_sc;
+    const Eigen::Vector3d rotation_noise = rng.Gaussian3(options.rotation_sigma_rad);
+    const Eigen::Vector3d translation_noise = rng.Gaussian3(options.translation_sigma_m);
+    T_wc.R = geometry::ExpSO3<double>(rotation_noise) * T_wc.R;
+    T_wc.t = (T_wc.t + translation_noise) / scale;
+    out.poses.push_back(ToStampedPose(stamp, T_wc));
+  }
+  return out;
+}
+
+}  // namespace radcal::sim
