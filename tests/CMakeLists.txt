@@ -3,6 +3,7 @@ add_subdirectory(geometry)
 add_subdirectory(spline)
 add_subdirectory(io)
 add_subdirectory(sim)
+add_subdirectory(cli)
 
 # CI fails on unformatted code: the format check is part of the test suite.
 find_program(CLANG_FORMAT_EXECUTABLE clang-format REQUIRED)

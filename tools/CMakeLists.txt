@@ -1,1 +1,1 @@
-# the radcal command-line tool
+add_subdirectory(radcal)

@@ -1,0 +1,22 @@
+// The commands of the `radcal` tool. Each runs with the arguments after its name and returns the
+// process exit code (see ExitCode).
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+namespace radcal::cli {
+
+/// Exit codes shared by every command (documented in the README).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure =
+      1,           // the command ran but could not do its job (unreadable input, failed write, ...)
+  kExitUsage = 2,  // the command line itself is wrong
+};
+
+using Arguments = std::vector<std::string_view>;
+
+int RunSimulate(const Arguments& args);
+
+}  // namespace radcal::cli

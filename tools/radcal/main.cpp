@@ -1,0 +1,49 @@
+// radcal: the offline tool. `radcal <command> [options]`; `radcal <command> --help` for details.
+#include <array>
+#include <cstdio>
+#include <string_view>
+
+#include "commands.hpp"
+
+namespace {
+
+struct CommandEntry {
+  std::string_view name;
+  std::string_view summary;
+  int (*run)(const radcal::cli::Arguments&);
+};
+
+constexpr std::array kCommands = {
+    CommandEntry{"simulate", "write a simulated radar/camera scenario with its ground truth",
+                 radcal::cli::RunSimulate},
+};
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out, "usage: radcal <command> [options]\n\ncommands:\n");
+  for (const CommandEntry& command : kCommands) {
+    std::fprintf(out, "  %-12.*s %.*s\n", static_cast<int>(command.name.size()),
+                 command.name.data(), static_cast<int>(command.summary.size()),
+                 command.summary.data());
+  }
+  std::fprintf(out, "\n'radcal <command> --help' describes a command's options.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return radcal::cli::kExitUsage;
+  }
+  const std::string_view name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return radcal::cli::kExitOk;
+  }
+  for (const CommandEntry& command : kCommands) {
+    if (command.name == name) return command.run(radcal::cli::Arguments(argv + 2, argv + argc));
+  }
+  std::fprintf(stderr, "radcal: unknown command '%s'\n\n", argv[1]);
+  PrintUsage(stderr);
+  return radcal::cli::kExitUsage;
+}

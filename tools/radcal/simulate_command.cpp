@@ -1,0 +1,206 @@
+// `radcal simulate`: writes a deterministic simulated scenario (radar detections, camera poses)
+// with its ground truth, so that every later stage can be run and scored on known answers.
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <system_error>
+
+#include "command_line.hpp"
+#include "commands.hpp"
+#include "radcal/geometry/quaternion.hpp"
+#include "radcal/geometry/so3.hpp"
+#include "radcal/io/atomic_file.hpp"
+#include "radcal/io/decimal_time.hpp"
+#include "radcal/io/radar_csv.hpp"
+#include "radcal/io/tum_poses.hpp"
+#include "radcal/sim/scenario.hpp"
+
+namespace radcal::cli {
+namespace {
+
+constexpr double kRadToDeg = 57.29577951308232;
+
+nlohmann::json TruthJson(const sim::Scenario& scenario) {
+  const sim::ScenarioTruth& truth = scenario.truth;
+  const Eigen::Matrix3d& R_cr = truth.T_cr.R;
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back({R_cr(i, 0), R_cr(i, 1), R_cr(i, 2)});
+  const Eigen::Vector4d q_cr_wxyz = geometry::ToWxyz(geometry::QuaternionFromRotationMatrix(R_cr));
+  const sim::ScenarioOptions& options = scenario.options;
+  return {
+      {"R_cr", rows},
+      {"quaternion_cr_wxyz", {q_cr_wxyz[0], q_cr_wxyz[1], q_cr_wxyz[2], q_cr_wxyz[3]}},
+      {"t_cr", {truth.T_cr.t.x(), truth.T_cr.t.y(), truth.T_cr.t.z()}},
+      {"time_offset_s", ToSeconds(truth.time_offset)},
+      {"scale", truth.scale},
+      {"profile", sim::ToString(truth.profile)},
+      {"seed", truth.seed},
+      {"duration_s", options.duration_s},
+      {"metric", options.metric},
+      {"radar_rate_hz", options.radar.rate_hz},
+      {"camera_rate_hz", options.camera.rate_hz},
+      {"doppler_sigma_mps", options.radar.doppler_sigma_mps},
+      {"outlier_fraction", options.radar.outlier_fraction},
+  };
+}
+
+// Per-frame truth of the radar: the velocity the Doppler encodes, for scoring ego-velocity.
+std::string RadarTruthCsv(const sim::Scenario& scenario) {
+  std::string text = "timestamp_s,frame,vx,vy,vz,wx,wy,wz,static_points,points\n";
+  char numbers[256];
+  for (std::size_t i = 0; i < scenario.radar_frames.size(); ++i) {
+    const RadarFrame& frame = scenario.radar_frames[i];
+    const sim::RadarFrameTruth& truth = scenario.radar_truth[i];
+    io::AppendDecimalSeconds(text, frame.stamp);
+    std::snprintf(numbers, sizeof(numbers), ",%u,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%zu,%zu\n",
+                  frame.frame_number, truth.v_r_mps.x(), truth.v_r_mps.y(), truth.v_r_mps.z(),
+                  truth.omega_r_radps.x(), truth.omega_r_radps.y(), truth.omega_r_radps.z(),
+                  truth.CountStatic(), frame.points.size());
+    text += numbers;
+  }
+  return text;
+}
+
+void PrintSummary(const sim::Scenario& scenario, const std::filesystem::path& out_dir) {
+  const sim::ScenarioTruth& truth = scenario.truth;
+  std::size_t points = 0;
+  std::size_t static_points = 0;
+  for (std::size_t i = 0; i < scenario.radar_frames.size(); ++i) {
+    points += scenario.radar_frames[i].points.size();
+    static_points += scenario.radar_truth[i].CountStatic();
+  }
+  const Eigen::Vector3d rotvec_deg = geometry::LogSO3(truth.T_cr.R) * kRadToDeg;
+  const Eigen::Vector4d q = geometry::ToWxyz(geometry::QuaternionFromRotationMatrix(truth.T_cr.R));
+  std::printf("radcal simulate: profile %s, seed %llu, %.1f s, %s\n", sim::ToString(truth.profile),
+              static_cast<unsigned long long>(truth.seed), scenario.options.duration_s,
+              scenario.options.metric ? "metric camera" : "camera of unknown scale");
+  std::printf(
+      "truth  T_cr rotation  q_wxyz [%.6f, %.6f, %.6f, %.6f]  (rotation vector deg "
+      "[%.3f, %.3f, %.3f])\n",
+      q[0], q[1], q[2], q[3], rotvec_deg.x(), rotvec_deg.y(), rotvec_deg.z());
+  std::printf("truth  T_cr translation [%.4f, %.4f, %.4f] m\n", truth.T_cr.t.x(), truth.T_cr.t.y(),
+              truth.T_cr.t.z());
+  std::printf("truth  time offset %.3f ms, scale %.6f\n", ToSeconds(truth.time_offset) * 1e3,
+              truth.scale);
+  std::printf("radar  %zu frames, %zu detections (%zu static, %zu outliers)\n",
+              scenario.radar_frames.size(), points, static_points, points - static_points);
+  std::printf("camera %zu poses", scenario.camera_poses.size());
+  if (scenario.camera_frames_without_pose > 0) {
+    std::printf(", %zu frames without a pose (board not fully in view)",
+                scenario.camera_frames_without_pose);
+  }
+  std::printf("\nwrote  %s/{truth.json, radar_detections.csv, radar_truth.csv, camera_tum.txt}\n",
+              out_dir.string().c_str());
+}
+
+int Fail(const Error& error) {
+  std::fprintf(stderr, "radcal simulate: %s\n", error.ToString().c_str());
+  return kExitFailure;
+}
+
+}  // namespace
+
+int RunSimulate(const Arguments& args) {
+  CommandLine command_line(
+      "simulate",
+      "Simulates radar detections and camera poses of a moving radar-camera rig with a known\n"
+      "extrinsic T_cr, time offset and scale, and writes them with their ground truth.",
+      {
+          {"--profile", "NAME", "handheld | agile | vehicle (required)"},
+          {"--seed", "N", "random seed; the same seed gives identical files (required)"},
+          {"--duration", "S", "length of the scenario in seconds (default 60)"},
+          {"--metric", "", "metric camera poses (scale 1); default: unknown scale"},
+          {"--doppler-sigma", "MPS", "Doppler noise standard deviation in m/s (default 0.05)"},
+          {"--outliers", "FRACTION", "share of detections that are outliers (default 0.1)"},
+          {"--camera", "SOURCE",
+           "poses | checkerboard: camera poses from the truth, or by PnP on "
+           "a virtual checkerboard (default poses)"},
+          {"--out", "DIR", "output folder, created if missing (required)"},
+      });
+  if (Status parsed = command_line.Parse(args); !parsed.ok()) {
+    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(),
+                 command_line.Usage().c_str());
+    return kExitUsage;
+  }
+  if (command_line.Has("--help")) {
+    std::printf("%s", command_line.Usage().c_str());
+    return kExitOk;
+  }
+
+  const auto profile_name = command_line.String("--profile", std::nullopt);
+  const auto seed = command_line.Unsigned("--seed", std::nullopt);
+  const auto out_dir = command_line.String("--out", std::nullopt);
+  const auto camera_source = command_line.String("--camera", "poses");
+  for (const Error* error :
+       {profile_name.ok() ? nullptr : &profile_name.error(), seed.ok() ? nullptr : &seed.error(),
+        out_dir.ok() ? nullptr : &out_dir.error(),
+        camera_source.ok() ? nullptr : &camera_source.error()}) {
+    if (error != nullptr) {
+      std::fprintf(stderr, "radcal %s\n", error->message.c_str());
+      return kExitUsage;
+    }
+  }
+  const auto profile = sim::TrajectoryProfileFromString(*profile_name);
+  if (!profile) {
+    std::fprintf(stderr, "radcal simulate: unknown --profile '%s' (handheld, agile, vehicle)\n",
+                 profile_name->c_str());
+    return kExitUsage;
+  }
+  if (*camera_source != "poses" && *camera_source != "checkerboard") {
+    std::fprintf(stderr, "radcal simulate: unknown --camera '%s' (poses, checkerboard)\n",
+                 camera_source->c_str());
+    return kExitUsage;
+  }
+
+  sim::ScenarioOptions options = sim::ScenarioOptions::ForProfile(*profile, *seed);
+  options.metric = command_line.Has("--metric");
+  if (*camera_source == "checkerboard")
+    options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
+  const auto duration = command_line.Double("--duration", options.duration_s, 1.0, 3600.0);
+  const auto doppler_sigma =
+      command_line.Double("--doppler-sigma", options.radar.doppler_sigma_mps, 0.0, 5.0);
+  const auto outliers = command_line.Double("--outliers", options.radar.outlier_fraction, 0.0, 0.9);
+  for (const auto* value : {&duration, &doppler_sigma, &outliers}) {
+    if (!value->ok()) {
+      std::fprintf(stderr, "radcal %s\n", value->error().message.c_str());
+      return kExitUsage;
+    }
+  }
+  options.duration_s = *duration;
+  options.radar.doppler_sigma_mps = *doppler_sigma;
+  options.radar.outlier_fraction = *outliers;
+  if (std::string why; !options.IsValid(&why)) {
+    std::fprintf(stderr, "radcal simulate: invalid scenario: %s\n", why.c_str());
+    return kExitUsage;
+  }
+
+  const sim::Scenario scenario = sim::GenerateScenario(options);
+
+  const std::filesystem::path dir(*out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    return Fail(
+        {ErrorCode::kIoError, "cannot create folder " + dir.string() + ": " + ec.message()});
+  }
+  if (Status s = io::WriteRadarCsv(dir / "radar_detections.csv", scenario.radar_frames); !s.ok()) {
+    return Fail(s.error());
+  }
+  if (Status s = io::WriteFileAtomically(dir / "radar_truth.csv", RadarTruthCsv(scenario));
+      !s.ok()) {
+    return Fail(s.error());
+  }
+  if (Status s = io::WriteTumPoses(dir / "camera_tum.txt", scenario.camera_poses); !s.ok()) {
+    return Fail(s.error());
+  }
+  // truth.json last: its presence says the folder is complete.
+  if (Status s = io::WriteFileAtomically(dir / "truth.json", TruthJson(scenario).dump(2) + "\n");
+      !s.ok()) {
+    return Fail(s.error());
+  }
+  PrintSummary(scenario, dir);
+  return kExitOk;
+}
+
+}  // namespace radcal::cli
