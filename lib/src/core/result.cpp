@@ -22,6 +22,8 @@ const char* ToString(ErrorCode code) {
   return "unknown error";
 }
 
-std::string Error::ToString() const { return std::string(radcal::ToString(code)) + ": " + message; }
+std::string Error::ToString() const {
+  return std::string(radcal::ToString(code)) + ": " + message;
+}
 
 }  // namespace radcal

@@ -3,7 +3,8 @@
 // radcal uses three error channels (see README, "Conventions for contributors"):
 //   - programmer errors (a violated precondition) abort through assert;
 //   - numerical failure returns bool or std::optional;
-//   - anything caused by the outside world (a file, a device, a user's option) returns a Result that
+//   - anything caused by the outside world (a file, a device, a user's option) returns a Result
+//   that
 //     carries an ErrorCode and a message with its context (file, line, what was expected).
 // C++20 has no std::expected, so this is the small subset of it that radcal needs.
 #pragma once
@@ -16,20 +17,21 @@
 namespace radcal {
 
 enum class ErrorCode {
-  kInvalidArgument,   // a caller-supplied option or value is out of range
-  kNotFound,          // a file, device or key does not exist
-  kIoError,           // the operating system refused a read or a write
-  kParseError,        // input text or bytes do not follow the expected format
-  kUnsupported,       // a valid input that this build cannot handle
-  kOutOfRange,        // a query outside the data (time before the first knot, ...)
-  kFailedPrecondition // the object is not in a state that allows the call
+  kInvalidArgument,    // a caller-supplied option or value is out of range
+  kNotFound,           // a file, device or key does not exist
+  kIoError,            // the operating system refused a read or a write
+  kParseError,         // input text or bytes do not follow the expected format
+  kUnsupported,        // a valid input that this build cannot handle
+  kOutOfRange,         // a query outside the data (time before the first knot, ...)
+  kFailedPrecondition  // the object is not in a state that allows the call
 };
 
 const char* ToString(ErrorCode code);
 
 struct Error {
   ErrorCode code;
-  std::string message;  // complete sentence fragment with context, e.g. "poses.txt:12: expected 8 fields, got 7"
+  std::string message;  // complete sentence fragment with context, e.g. "poses.txt:12: expected 8
+                        // fields, got 7"
 
   std::string ToString() const;
 };

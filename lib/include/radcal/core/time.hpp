@@ -1,10 +1,11 @@
 // Time in radcal.
 //
-// Inside the library every instant is an integer count of nanoseconds on one sensor clock, carried by
-// the strong type Timestamp so that it cannot be confused with a duration, a frame number or seconds.
-// Seconds as double appear only at text boundaries (CLI, JSON, CSV, TUM); the conversions below are
-// the only place where that rounding happens. int64 nanoseconds cover +-292 years, and unlike double
-// seconds they keep 1 ns resolution for Unix-epoch stamps, where a double already loses ~0.2 us.
+// Inside the library every instant is an integer count of nanoseconds on one sensor clock, carried
+// by the strong type Timestamp so that it cannot be confused with a duration, a frame number or
+// seconds. Seconds as double appear only at text boundaries (CLI, JSON, CSV, TUM); the conversions
+// below are the only place where that rounding happens. int64 nanoseconds cover +-292 years, and
+// unlike double seconds they keep 1 ns resolution for Unix-epoch stamps, where a double already
+// loses ~0.2 us.
 //
 // Durations are std::chrono::nanoseconds: already a strong int64 type, with literals (20ms) and
 // arithmetic that the standard library gets right.
@@ -49,9 +50,13 @@ class Timestamp {
 };
 
 /// Seconds of a duration as double, for text output and for the continuous-time math that needs it.
-constexpr double ToSeconds(Duration d) { return static_cast<double>(d.count()) * 1e-9; }
+constexpr double ToSeconds(Duration d) {
+  return static_cast<double>(d.count()) * 1e-9;
+}
 
 /// A duration from seconds, rounded to the nearest nanosecond.
-inline Duration DurationFromSeconds(double seconds) { return Duration(std::llround(seconds * 1e9)); }
+inline Duration DurationFromSeconds(double seconds) {
+  return Duration(std::llround(seconds * 1e9));
+}
 
 }  // namespace radcal
