@@ -15,6 +15,7 @@ option(RADCAL_BUILD_BENCH "Build the benchmarks" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RadcalCompileOptions)
+include(RadcalFuzz)
 
 # Every dependency comes from a Debian 12 package (scripts/install-deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -24,6 +25,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(lib)
+add_subdirectory(drivers)
 add_subdirectory(tools)
 
 if(RADCAL_BUILD_TESTS)

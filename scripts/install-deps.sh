@@ -8,7 +8,8 @@ packages=(
   libeigen3-dev libceres-dev libopencv-dev
   libspdlog-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang-format
+  clang-format clang-14 libclang-rt-14-dev
+  libbz2-dev liblz4-dev
 )
 
 missing=()
