@@ -268,6 +268,20 @@ TEST(Candump, RejectsMalformedLinesWithWhatWasExpected) {
   }
 }
 
+// Found by fuzzing: control bytes other than space and tab do not split fields, so they reached
+// the interface name, which the writer then refused to write back.
+TEST(Candump, InterfaceNamesWithControlBytesAreRejected) {
+  for (const std::string name : {"ca\rn0", "ca\vn0", "ca\fn0", "ca\x01n0", "ca\x7Fn0"}) {
+    const Result<CandumpRecord> record =
+        ParseCandumpLine("(1436509052.249713) " + name + " 123#11");
+    ASSERT_FALSE(record.ok()) << "interface bytes: " << name.size();
+    EXPECT_EQ(record.error().code, ErrorCode::kParseError);
+    EXPECT_NE(record.error().message.find("expected an interface name of printable ASCII"),
+              std::string::npos)
+        << record.error().message;
+  }
+}
+
 TEST(Candump, ReaderCollectsPerLineErrorsAndGoesOn) {
   const std::string log =
       "(1436509052.249713) can0 123#DEADBEEF\n"
@@ -349,7 +363,8 @@ TEST(Candump, WriterTruncatesToMicrosecondsAndRefusesUnloggableRecords) {
   record.interface = "can 0";
   line = FormatCandumpLine(record);
   ASSERT_FALSE(line.ok());
-  EXPECT_EQ(line.error().message, "interface name contains white space: 'can 0'");
+  EXPECT_EQ(line.error().message,
+            "interface name must be printable ASCII without blanks, found 'can 0'");
   record.interface = "";
   EXPECT_FALSE(FormatCandumpLine(record).ok());
   record.interface = "sixteen_chars_ab";

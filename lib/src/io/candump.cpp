@@ -1,5 +1,6 @@
 #include "radcal/io/candump.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 
@@ -10,6 +11,12 @@
 namespace radcal::io {
 
 namespace {
+
+// Interface names the reader accepts are exactly those the writer can write back: printable
+// ASCII without blanks (a control byte would split or corrupt the log line).
+bool IsPrintableName(std::string_view name) {
+  return std::all_of(name.begin(), name.end(), [](char c) { return c > ' ' && c < 0x7F; });
+}
 
 constexpr std::string_view kUpperHex = "0123456789ABCDEF";
 constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
@@ -272,6 +279,10 @@ Result<CandumpRecord> ParseCandumpLine(std::string_view line) {
     return ParseError("expected an interface name of at most 15 characters, found " +
                       internal::Quote(fields[0]));
   }
+  if (!IsPrintableName(fields[0])) {
+    return ParseError("expected an interface name of printable ASCII characters, found " +
+                      internal::Quote(fields[0]));
+  }
   Result<CanFrame> frame = ParseCanFrameText(fields[1]);
   if (!frame.ok()) return frame.error();
   if (fields.size() == 3 && fields[2] != "R" && fields[2] != "T") {
@@ -293,10 +304,9 @@ Result<std::string> FormatCandumpLine(const CandumpRecord& record) {
     return fail("interface name must have 1..15 characters, found " +
                 internal::Quote(record.interface));
   }
-  for (const char c : record.interface) {
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f') {
-      return fail("interface name contains white space: " + internal::Quote(record.interface));
-    }
+  if (!IsPrintableName(record.interface)) {
+    return fail("interface name must be printable ASCII without blanks, found " +
+                internal::Quote(record.interface));
   }
   Result<std::string> frame = FormatCanFrameText(record.frame);
   if (!frame.ok()) return frame.error();
