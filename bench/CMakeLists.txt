@@ -2,3 +2,18 @@
 add_executable(radcal_spline_bench spline_bench.cpp)
 target_link_libraries(radcal_spline_bench PRIVATE radcal_spline benchmark::benchmark_main
                                                   radcal_compile_options)
+
+add_executable(radcal_ti_uart_bench ti_uart_bench.cpp)
+target_link_libraries(radcal_ti_uart_bench PRIVATE radcal_ti_mmwave radcal_io benchmark::benchmark_main
+                                                   radcal_compile_options)
+target_compile_definitions(radcal_ti_uart_bench PRIVATE
+  RADCAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(radcal_ego_velocity_bench ego_velocity_bench.cpp)
+target_link_libraries(radcal_ego_velocity_bench PRIVATE radcal_radar radcal_sim
+                                                        benchmark::benchmark_main
+                                                        radcal_compile_options)
+
+add_executable(radcal_ti_can_bench ti_can_bench.cpp)
+target_link_libraries(radcal_ti_can_bench PRIVATE radcal_can benchmark::benchmark_main
+                                                  radcal_compile_options)

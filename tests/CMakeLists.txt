@@ -3,6 +3,11 @@ add_subdirectory(geometry)
 add_subdirectory(spline)
 add_subdirectory(io)
 add_subdirectory(sim)
+add_subdirectory(ti_mmwave)
+add_subdirectory(can)
+add_subdirectory(serial)
+add_subdirectory(radar)
+add_subdirectory(rosbag)
 add_subdirectory(cli)
 
 # CI fails on unformatted code: the format check is part of the test suite.

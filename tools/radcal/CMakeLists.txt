@@ -1,4 +1,12 @@
-# The `radcal` command-line tool: offline simulate / decode / calibrate on files.
-add_executable(radcal main.cpp command_line.cpp simulate_command.cpp)
-target_link_libraries(radcal PRIVATE radcal_sim radcal_io nlohmann_json::nlohmann_json
-                                     spdlog::spdlog radcal_compile_options)
+# The `radcal` command-line tool: offline simulate / decode / ego-velocity / calibrate on files.
+add_executable(radcal
+  main.cpp
+  command_line.cpp
+  radar_log_options.cpp
+  simulate_command.cpp
+  decode_command.cpp
+  ego_velocity_command.cpp
+  record_can_command.cpp)
+target_link_libraries(radcal PRIVATE radcal_sim radcal_io radcal_replay radcal_radar radcal_can
+                                     nlohmann_json::nlohmann_json spdlog::spdlog
+                                     radcal_compile_options)

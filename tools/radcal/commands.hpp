@@ -18,5 +18,8 @@ enum ExitCode : int {
 using Arguments = std::vector<std::string_view>;
 
 int RunSimulate(const Arguments& args);
+int RunDecode(const Arguments& args);
+int RunEgoVelocity(const Arguments& args);
+int RunRecordCan(const Arguments& args);
 
 }  // namespace radcal::cli

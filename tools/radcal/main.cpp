@@ -16,6 +16,13 @@ struct CommandEntry {
 constexpr std::array kCommands = {
     CommandEntry{"simulate", "write a simulated radar/camera scenario with its ground truth",
                  radcal::cli::RunSimulate},
+    CommandEntry{"decode", "decode a recorded radar log into the radar detection CSV",
+                 radcal::cli::RunDecode},
+    CommandEntry{"ego-velocity", "estimate the radar ego-velocity of every frame of a radar log",
+                 radcal::cli::RunEgoVelocity},
+    CommandEntry{"record-can",
+                 "record CAN / CAN-FD traffic of a SocketCAN interface as a candump log",
+                 radcal::cli::RunRecordCan},
 };
 
 void PrintUsage(std::FILE* out) {

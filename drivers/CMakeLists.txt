@@ -1,0 +1,5 @@
+# Devices and transports: bytes -> framing -> decoding -> typed events. No estimation here.
+add_subdirectory(ti_mmwave)
+add_subdirectory(can)
+add_subdirectory(serial)
+add_subdirectory(replay)
