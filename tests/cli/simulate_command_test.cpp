@@ -12,29 +12,14 @@
 
 #include "radcal/io/radar_csv.hpp"
 #include "radcal/io/tum_poses.hpp"
+#include "run_radcal.hpp"
 
 namespace radcal {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-// Runs `radcal <args>` with stdout/stderr captured into `output`; returns the exit code.
-int RunRadcal(const std::string& args, std::string* output = nullptr) {
-  const fs::path log = fs::temp_directory_path() / ("radcal_cli_test_" + std::to_string(getpid()));
-  const std::string command =
-      std::string(RADCAL_CLI_PATH) + " " + args + " >" + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  if (output != nullptr) *output = ReadAll(log);
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing_support::ReadAll;
+using testing_support::RunRadcal;
 
 class SimulateCommand : public ::testing::Test {
  protected:

@@ -8,18 +8,71 @@
 
 #include "command_line.hpp"
 #include "commands.hpp"
+#include "radcal/can/ti_can_encoder.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/io/atomic_file.hpp"
+#include "radcal/io/byte_capture.hpp"
+#include "radcal/io/candump.hpp"
 #include "radcal/io/decimal_time.hpp"
 #include "radcal/io/radar_csv.hpp"
 #include "radcal/io/tum_poses.hpp"
 #include "radcal/sim/scenario.hpp"
+#include "radcal/ti_mmwave/frame_packet.hpp"
 
 namespace radcal::cli {
 namespace {
 
 constexpr double kRadToDeg = 57.29577951308232;
+
+// The radar's cycle counter rate written into the UART stream (R4F of xwr18xx: 200 MHz), so that a
+// raw-capture replay (which stamps frames from this counter) recovers the frame spacing exactly.
+constexpr double kCpuCyclesPerSecond = 200e6;
+// Spacing of the CAN frames of one radar frame in the candump log: about a 64-byte CAN-FD frame
+// at 500 kbit/s arbitration and 2 Mbit/s data.
+constexpr Duration kCanFrameSpacing = std::chrono::microseconds(400);
+
+// Every file of one scenario carries the same frames, so they hold only what every transport can
+// carry: stamps in whole microseconds (candump logs keep microseconds) and SNR / noise in 0.1 dB
+// (the TI side-info TLV). Positions and Doppler are float32 everywhere and stay as simulated.
+void QuantiseToWireResolution(std::vector<RadarFrame>* frames) {
+  for (RadarFrame& frame : *frames) {
+    frame.stamp = Timestamp((frame.stamp.ns() + 500) / 1000 * 1000);
+    for (RadarPoint& point : frame.points) {
+      point.snr_db = ti_mmwave::DecibelsFromTenths(ti_mmwave::TenthsFromDecibels(point.snr_db));
+      point.noise_db = ti_mmwave::DecibelsFromTenths(ti_mmwave::TenthsFromDecibels(point.noise_db));
+    }
+  }
+}
+
+// The SDK 3.x UART stream of all frames, frames without points included.
+std::vector<std::uint8_t> EncodeUartStream(const std::vector<RadarFrame>& frames) {
+  std::vector<std::uint8_t> stream;
+  if (frames.empty()) return stream;
+  for (const RadarFrame& frame : frames) {
+    ti_mmwave::PacketEncodeOptions options;
+    const double cycles = ToSeconds(frame.stamp - frames.front().stamp) * kCpuCyclesPerSecond;
+    options.time_cpu_cycles =
+        static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(cycles)));
+    const std::vector<std::uint8_t> packet = ti_mmwave::EncodeFramePacket(frame, options);
+    stream.insert(stream.end(), packet.begin(), packet.end());
+  }
+  return stream;
+}
+
+// The candump log of all frames in the TI CAN-FD scheme with default IDs, on can0.
+Result<std::vector<io::CandumpRecord>> EncodeCanFdLog(const std::vector<RadarFrame>& frames) {
+  const can::TiCanOptions options;
+  std::vector<io::CandumpRecord> records;
+  for (const RadarFrame& frame : frames) {
+    const auto packet = ti_mmwave::EncodeFramePacket(frame, ti_mmwave::PacketEncodeOptions{});
+    auto frame_records =
+        can::EncodeTiCanRecords(packet, options, frame.stamp, kCanFrameSpacing, "can0");
+    if (!frame_records.ok()) return frame_records.error();
+    records.insert(records.end(), frame_records->begin(), frame_records->end());
+  }
+  return records;
+}
 
 nlohmann::json TruthJson(const sim::Scenario& scenario) {
   const sim::ScenarioTruth& truth = scenario.truth;
@@ -90,8 +143,10 @@ void PrintSummary(const sim::Scenario& scenario, const std::filesystem::path& ou
     std::printf(", %zu frames without a pose (board not fully in view)",
                 scenario.camera_frames_without_pose);
   }
-  std::printf("\nwrote  %s/{truth.json, radar_detections.csv, radar_truth.csv, camera_tum.txt}\n",
-              out_dir.string().c_str());
+  std::printf(
+      "\nwrote  %s/{truth.json, radar_detections.csv, radar_truth.csv, radar_uart.bin, "
+      "radar_canfd.log, camera_tum.txt}\n",
+      out_dir.string().c_str());
 }
 
 int Fail(const Error& error) {
@@ -175,7 +230,8 @@ int RunSimulate(const Arguments& args) {
     return kExitUsage;
   }
 
-  const sim::Scenario scenario = sim::GenerateScenario(options);
+  sim::Scenario scenario = sim::GenerateScenario(options);
+  QuantiseToWireResolution(&scenario.radar_frames);
 
   const std::filesystem::path dir(*out_dir);
   std::error_code ec;
@@ -189,6 +245,16 @@ int RunSimulate(const Arguments& args) {
   }
   if (Status s = io::WriteFileAtomically(dir / "radar_truth.csv", RadarTruthCsv(scenario));
       !s.ok()) {
+    return Fail(s.error());
+  }
+  if (Status s =
+          io::WriteByteCapture(dir / "radar_uart.bin", EncodeUartStream(scenario.radar_frames));
+      !s.ok()) {
+    return Fail(s.error());
+  }
+  const auto can_records = EncodeCanFdLog(scenario.radar_frames);
+  if (!can_records.ok()) return Fail(can_records.error());
+  if (Status s = io::WriteCandumpLog(dir / "radar_canfd.log", *can_records); !s.ok()) {
     return Fail(s.error());
   }
   if (Status s = io::WriteTumPoses(dir / "camera_tum.txt", scenario.camera_poses); !s.ok()) {

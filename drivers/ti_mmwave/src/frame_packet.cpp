@@ -78,6 +78,8 @@ Status DecodeQFormatPoints(std::span<const std::uint8_t> payload, std::size_t of
   return Status::Ok();
 }
 
+}  // namespace
+
 std::int16_t TenthsFromDecibels(float value_db) {
   const float tenths = std::round(value_db * 10.0F);
   constexpr auto kMin = std::numeric_limits<std::int16_t>::min();
@@ -86,8 +88,6 @@ std::int16_t TenthsFromDecibels(float value_db) {
   if (tenths > static_cast<float>(kMax)) return kMax;
   return static_cast<std::int16_t>(tenths);
 }
-
-}  // namespace
 
 std::size_t HeaderSizeFor(std::uint32_t version, std::uint32_t platform) {
   const bool sdk1 = (version >> 24) < 2;

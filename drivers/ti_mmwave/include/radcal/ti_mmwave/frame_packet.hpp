@@ -98,6 +98,10 @@ inline float DecibelsFromTenths(std::int16_t tenths_db) {
   return static_cast<float>(tenths_db) * 0.1F;
 }
 
+/// The encoder's side of it: nearest 0.1 dB, saturated to int16 (NaN -> the minimum).
+/// DecibelsFromTenths(TenthsFromDecibels(x)) is what a TI sensor can report for x.
+std::int16_t TenthsFromDecibels(float value_db);
+
 struct DecodedPacket {
   FrameHeader header;
   /// frame_number from the header and the points; stamp is left at 0 (the transport knows when the

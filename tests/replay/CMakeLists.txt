@@ -1,0 +1,1 @@
+radcal_add_test(radcal_replay_test SOURCES radar_log_test.cpp LIBS radcal_replay radcal_radar)
