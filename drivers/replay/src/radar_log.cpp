@@ -154,6 +154,7 @@ Result<RadarLogSummary> ReplayTiChunks(const std::filesystem::path& path,
   if (!reader.ok()) return reader.error();
   ti_mmwave::UartDecoderOptions decoder_options;
   decoder_options.baud_rate = options.baud_rate;
+  decoder_options.refine_stamps = options.refine_host_stamps;
   RadarLogSummary summary;
   summary.format = RadarLogFormat::kTiChunks;
   summary.framing = "TI out-of-box demo";

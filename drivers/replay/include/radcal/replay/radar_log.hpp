@@ -10,7 +10,8 @@
 //   candump    a candump -l log of the TI CAN / CAN-FD scheme
 //   rosbag     a ROS1 bag with sensor_msgs/PointCloud2 radar scans on one topic
 //
-// Time: ti-chunks, candump and rosbag carry host or sensor stamps and keep them. A raw UART capture
+// Time: ti-chunks, candump and rosbag carry host or sensor stamps and keep them (ti-chunks refined
+// by the radar's cycle counter unless switched off). A raw UART capture
 // has no host time at all; its out-of-box frames are stamped from the radar's own timeCpuCycles
 // counter (unwrapped, at `cpu_clock_hz`, the first frame at 0 s), which keeps the true frame
 // spacing; People Counting frames carry no counter and are stamped by their byte offset at the line
@@ -51,6 +52,9 @@ struct RadarLogOptions {
   double cpu_clock_hz = 200e6;
   /// ti-uart / ti-chunks: serial line rate, to place frames that start inside a read.
   std::uint32_t baud_rate = 921600;
+  /// ti-chunks: refine the host stamps with the radar's cycle counter (ti_mmwave CpuCycleClock),
+  /// which removes the recorder's read latency and millisecond quantisation.
+  bool refine_host_stamps = true;
   /// candump: the CAN IDs of the TI scheme and the sensor offset.
   can::TiCanOptions ti_can;
 
