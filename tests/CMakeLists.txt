@@ -9,6 +9,7 @@ add_subdirectory(serial)
 add_subdirectory(radar)
 add_subdirectory(rosbag)
 add_subdirectory(replay)
+add_subdirectory(calib)
 add_subdirectory(cli)
 
 # CI fails on unformatted code: the format check is part of the test suite.

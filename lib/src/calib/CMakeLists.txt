@@ -1,0 +1,10 @@
+# radcal_calib: spatiotemporal radar-camera calibration. One target_sources line per file, so that
+# the batch problem adds its sources beside the initialisation without touching these lines.
+add_library(radcal_calib STATIC)
+target_sources(radcal_calib PRIVATE camera_velocity.cpp)
+target_sources(radcal_calib PRIVATE closed_form_options.cpp)
+target_sources(radcal_calib PRIVATE closed_form_result.cpp)
+target_sources(radcal_calib PRIVATE closed_form_calibration.cpp)
+target_link_libraries(radcal_calib
+  PUBLIC radcal_core radcal_geometry radcal_spline Ceres::ceres
+  PRIVATE radcal_compile_options)
