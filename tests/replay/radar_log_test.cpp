@@ -3,7 +3,9 @@
 #include "radcal/replay/radar_log.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -125,6 +127,38 @@ TEST(RadarLog, MissingAndUnknownFilesGiveClearErrors) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_EQ(unknown.error().code, ErrorCode::kParseError);
   EXPECT_NE(unknown.error().message.find("unknown radar log format"), std::string::npos);
+}
+
+// Recorded pace: three frames 0.2 s apart take 0.4 s at speed 1 and 0.1 s at speed 4. The upper
+// bounds only guard against a replay that sleeps far too long (shared CI machines are slow).
+TEST(RadarLog, RecordedPaceDeliversFramesWhenTheyAreDue) {
+  const fs::path csv = fs::temp_directory_path() / ("radcal_pace_" + std::to_string(getpid()));
+  std::ofstream(csv) << "timestamp_s,frame,x,y,z,doppler,snr_db,noise_db\n"
+                     << "100.000000000,1,1,2,0,0.5,10,1\n"
+                     << "100.200000000,2,1,2,0,0.5,10,1\n"
+                     << "100.400000000,3,1,2,0,0.5,10,1\n";
+  for (const double speed : {1.0, 4.0}) {
+    RadarLogOptions options;
+    options.pace = ReplayPace::kRecorded;
+    options.speed = speed;
+    std::vector<double> arrivals_s;
+    const auto start = std::chrono::steady_clock::now();
+    const auto summary = ReplayRadarLog(csv, options, [&](RadarFrame&&) {
+      arrivals_s.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    });
+    ASSERT_TRUE(summary.ok()) << summary.error().ToString();
+    ASSERT_EQ(arrivals_s.size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double due_s = 0.2 * static_cast<double>(k) / speed;
+      EXPECT_GE(arrivals_s[k], due_s) << "speed " << speed << " frame " << k;
+      EXPECT_LT(arrivals_s[k], due_s + 1.0) << "speed " << speed << " frame " << k;
+    }
+  }
+  RadarLogOptions invalid;
+  invalid.speed = 0;
+  EXPECT_FALSE(ReplayRadarLog(csv, invalid, [](RadarFrame&&) {}).ok());
+  fs::remove(csv);
 }
 
 TEST(RadarLog, FormatNamesRoundTrip) {

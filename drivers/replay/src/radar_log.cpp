@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <fstream>
+#include <thread>
 
 #include "radcal/can/ti_can_radar_decoder.hpp"
 #include "radcal/io/byte_capture.hpp"
@@ -296,6 +297,7 @@ bool RadarLogOptions::IsValid(std::string* error) const {
   std::string problems;
   if (!(cpu_clock_hz > 0 && std::isfinite(cpu_clock_hz))) problems += "cpu_clock_hz must be > 0; ";
   if (baud_rate == 0) problems += "baud_rate must be > 0; ";
+  if (!(speed > 0 && std::isfinite(speed))) problems += "speed must be > 0; ";
   if (std::string why; !ti_can.IsValid(&why)) problems += "ti_can: " + why + "; ";
   if (error != nullptr) *error = problems.empty() ? "" : problems.substr(0, problems.size() - 2);
   return problems.empty();
@@ -337,7 +339,19 @@ Result<RadarLogSummary> ReplayRadarLog(const std::filesystem::path& path,
   std::uint64_t frames = 0;
   std::uint64_t points = 0;
   std::uint64_t frames_without_points = 0;
+  // Recorded pace: frame k is due at wall time start + (stamp_k - stamp_0) / speed; a frame whose
+  // stamp goes backwards is due at once.
+  std::optional<std::pair<std::chrono::steady_clock::time_point, Timestamp>> pace_origin;
   const RadarFrameSink counting_sink = [&](RadarFrame&& frame) {
+    if (options.pace == ReplayPace::kRecorded) {
+      if (!pace_origin) pace_origin.emplace(std::chrono::steady_clock::now(), frame.stamp);
+      const double due_s = ToSeconds(frame.stamp - pace_origin->second) / options.speed;
+      if (due_s > 0) {
+        std::this_thread::sleep_until(
+            pace_origin->first + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                     std::chrono::duration<double>(due_s)));
+      }
+    }
     ++frames;
     points += frame.points.size();
     frames_without_points += frame.points.empty() ? 1 : 0;

@@ -44,8 +44,17 @@ std::optional<RadarLogFormat> RadarLogFormatFromString(std::string_view name);
 /// Looks at the start of the file. Errors: kNotFound / kIoError, kParseError when no format fits.
 Result<RadarLogFormat> DetectRadarLogFormat(const std::filesystem::path& path);
 
+/// How fast a replay delivers frames.
+enum class ReplayPace {
+  kAsFastAsPossible,  // offline processing, tests
+  kRecorded,          // each frame when its stamp is due, relative to the first (live simulation)
+};
+
 struct RadarLogOptions {
   RadarLogFormat format = RadarLogFormat::kAuto;
+  ReplayPace pace = ReplayPace::kAsFastAsPossible;
+  /// kRecorded: playback speed, 2 = twice as fast as recorded.
+  double speed = 1.0;
   /// rosbag: the PointCloud2 topic; empty picks the only PointCloud2 topic of the bag.
   std::string rosbag_topic;
   /// ti-uart: rate of the radar's timeCpuCycles counter (R4F of xwr16xx/18xx/68xx: 200 MHz).
