@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace radcal::cli {
@@ -60,6 +61,23 @@ Status CommandLine::Parse(const std::vector<std::string_view>& args) {
   std::string message = command_ + ": ";
   for (std::size_t i = 0; i < problems.size(); ++i) message += (i ? "; " : "") + problems[i];
   return UsageError(message);
+}
+
+std::optional<int> CommandLine::ParseOrExit(const std::vector<std::string_view>& args) {
+  if (Status parsed = Parse(args); !parsed.ok()) {
+    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(), Usage().c_str());
+    return 2;
+  }
+  if (Has("--help")) {
+    std::printf("%s", Usage().c_str());
+    return 0;
+  }
+  return std::nullopt;
+}
+
+int UsageFailure(const Error& error) {
+  std::fprintf(stderr, "radcal %s\n", error.message.c_str());
+  return 2;
 }
 
 bool CommandLine::Has(std::string_view name) const {

@@ -28,6 +28,11 @@ class CommandLine {
   /// Parses argv after the command name. Every problem is reported, not only the first.
   Status Parse(const std::vector<std::string_view>& args);
 
+  /// Parse for a command's entry point: on a usage error prints it with the usage text and
+  /// returns exit code 2; on --help prints the usage and returns 0; otherwise returns nothing and
+  /// the command goes on.
+  std::optional<int> ParseOrExit(const std::vector<std::string_view>& args);
+
   bool Has(std::string_view name) const;
   std::optional<std::string> Value(std::string_view name) const;
 
@@ -49,5 +54,16 @@ class CommandLine {
   std::vector<OptionSpec> specs_;
   std::map<std::string, std::string, std::less<>> values_;
 };
+
+/// The first error among option results, for commands that read several options before acting.
+template <typename... Results>
+const Error* FirstError(const Results&... results) {
+  const Error* first = nullptr;
+  ((first = first != nullptr ? first : (results.ok() ? nullptr : &results.error())), ...);
+  return first;
+}
+
+/// Prints "radcal <message>" to stderr and returns exit code 2.
+int UsageFailure(const Error& error);
 
 }  // namespace radcal::cli

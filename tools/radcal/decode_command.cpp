@@ -54,26 +54,11 @@ int RunDecode(const Arguments& args) {
       "Decodes a recorded radar log (TI UART capture, host-timestamped chunks, candump log of\n"
       "the TI CAN-FD scheme, ROS1 bag, or radar CSV) into the radar detection CSV.",
       std::move(specs));
-  if (Status parsed = command_line.Parse(args); !parsed.ok()) {
-    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(),
-                 command_line.Usage().c_str());
-    return kExitUsage;
-  }
-  if (command_line.Has("--help")) {
-    std::printf("%s", command_line.Usage().c_str());
-    return kExitOk;
-  }
+  if (const auto exit_code = command_line.ParseOrExit(args)) return *exit_code;
   const auto input = command_line.String("--input", std::nullopt);
   const auto out = command_line.String("--out", std::nullopt);
   const auto options = ParseRadarLogOptions(command_line, "--format", "--topic");
-  for (const Error* error :
-       {input.ok() ? nullptr : &input.error(), out.ok() ? nullptr : &out.error(),
-        options.ok() ? nullptr : &options.error()}) {
-    if (error != nullptr) {
-      std::fprintf(stderr, "radcal %s\n", error->message.c_str());
-      return kExitUsage;
-    }
-  }
+  if (const Error* error = FirstError(input, out, options)) return UsageFailure(*error);
 
   auto log = replay::ReadRadarLog(*input, *options);
   if (!log.ok()) {

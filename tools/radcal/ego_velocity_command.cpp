@@ -57,15 +57,7 @@ int RunEgoVelocity(const Arguments& args) {
       "Estimates the radar's velocity w.r.t. the static world, in the radar frame, with its\n"
       "covariance, for every frame of a recorded radar log (RANSAC + least squares on Doppler).",
       std::move(specs));
-  if (Status parsed = command_line.Parse(args); !parsed.ok()) {
-    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(),
-                 command_line.Usage().c_str());
-    return kExitUsage;
-  }
-  if (command_line.Has("--help")) {
-    std::printf("%s", command_line.Usage().c_str());
-    return kExitOk;
-  }
+  if (const auto exit_code = command_line.ParseOrExit(args)) return *exit_code;
 
   radar::EgoVelocityOptions estimator_options;
   const auto radar_path = command_line.String("--radar", std::nullopt);
@@ -77,18 +69,8 @@ int RunEgoVelocity(const Arguments& args) {
   const auto v_max = command_line.Double("--v-max", 0.0, 0.0, 1000.0);
   const auto model = command_line.String("--model", "auto");
   const auto fit = command_line.String("--fit", "ls");
-  std::vector<const Error*> errors;
-  for (const Error* error :
-       {radar_path.ok() ? nullptr : &radar_path.error(), out.ok() ? nullptr : &out.error(),
-        log_options.ok() ? nullptr : &log_options.error(),
-        min_snr.ok() ? nullptr : &min_snr.error(),
-        doppler_sigma.ok() ? nullptr : &doppler_sigma.error(),
-        v_max.ok() ? nullptr : &v_max.error()}) {
-    if (error != nullptr) {
-      std::fprintf(stderr, "radcal %s\n", error->message.c_str());
-      return kExitUsage;
-    }
-  }
+  if (const Error* error = FirstError(radar_path, out, log_options, min_snr, doppler_sigma, v_max))
+    return UsageFailure(*error);
   const std::map<std::string, radar::EgoVelocityModel> models = {
       {"auto", radar::EgoVelocityModel::kAuto},
       {"spatial", radar::EgoVelocityModel::kSpatial},

@@ -60,15 +60,7 @@ int RunRecordCan(const Arguments& args) {
           {"--sensor-offset", "N",
            "record only the radar with this identifier offset (0x000..0x700; default: all)"},
       });
-  if (Status parsed = command_line.Parse(args); !parsed.ok()) {
-    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(),
-                 command_line.Usage().c_str());
-    return kExitUsage;
-  }
-  if (command_line.Has("--help")) {
-    std::printf("%s", command_line.Usage().c_str());
-    return kExitOk;
-  }
+  if (const auto exit_code = command_line.ParseOrExit(args)) return *exit_code;
   const auto interface = command_line.String("--interface", std::nullopt);
   if (!interface.ok()) return Usage(interface.error().message);
   const auto out = command_line.String("--out", std::nullopt);

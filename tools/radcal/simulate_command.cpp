@@ -173,29 +173,14 @@ int RunSimulate(const Arguments& args) {
            "a virtual checkerboard (default poses)"},
           {"--out", "DIR", "output folder, created if missing (required)"},
       });
-  if (Status parsed = command_line.Parse(args); !parsed.ok()) {
-    std::fprintf(stderr, "radcal %s\n\n%s", parsed.error().message.c_str(),
-                 command_line.Usage().c_str());
-    return kExitUsage;
-  }
-  if (command_line.Has("--help")) {
-    std::printf("%s", command_line.Usage().c_str());
-    return kExitOk;
-  }
+  if (const auto exit_code = command_line.ParseOrExit(args)) return *exit_code;
 
   const auto profile_name = command_line.String("--profile", std::nullopt);
   const auto seed = command_line.Unsigned("--seed", std::nullopt);
   const auto out_dir = command_line.String("--out", std::nullopt);
   const auto camera_source = command_line.String("--camera", "poses");
-  for (const Error* error :
-       {profile_name.ok() ? nullptr : &profile_name.error(), seed.ok() ? nullptr : &seed.error(),
-        out_dir.ok() ? nullptr : &out_dir.error(),
-        camera_source.ok() ? nullptr : &camera_source.error()}) {
-    if (error != nullptr) {
-      std::fprintf(stderr, "radcal %s\n", error->message.c_str());
-      return kExitUsage;
-    }
-  }
+  if (const Error* error = FirstError(profile_name, seed, out_dir, camera_source))
+    return UsageFailure(*error);
   const auto profile = sim::TrajectoryProfileFromString(*profile_name);
   if (!profile) {
     std::fprintf(stderr, "radcal simulate: unknown --profile '%s' (handheld, agile, vehicle)\n",
@@ -216,11 +201,8 @@ int RunSimulate(const Arguments& args) {
   const auto doppler_sigma =
       command_line.Double("--doppler-sigma", options.radar.doppler_sigma_mps, 0.0, 5.0);
   const auto outliers = command_line.Double("--outliers", options.radar.outlier_fraction, 0.0, 0.9);
-  for (const auto* value : {&duration, &doppler_sigma, &outliers}) {
-    if (!value->ok()) {
-      std::fprintf(stderr, "radcal %s\n", value->error().message.c_str());
-      return kExitUsage;
-    }
+  if (const Error* error = FirstError(duration, doppler_sigma, outliers)) {
+    return UsageFailure(*error);
   }
   options.duration_s = *duration;
   options.radar.doppler_sigma_mps = *doppler_sigma;
