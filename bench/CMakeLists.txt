@@ -17,3 +17,8 @@ target_link_libraries(radcal_ego_velocity_bench PRIVATE radcal_radar radcal_sim
 add_executable(radcal_ti_can_bench ti_can_bench.cpp)
 target_link_libraries(radcal_ti_can_bench PRIVATE radcal_can benchmark::benchmark_main
                                                   radcal_compile_options)
+
+add_executable(radcal_batch_calibration_bench batch_calibration_bench.cpp)
+target_link_libraries(radcal_batch_calibration_bench PRIVATE radcal_calib radcal_sim
+                                                             benchmark::benchmark_main
+                                                             radcal_compile_options)

@@ -2,3 +2,7 @@
 radcal_add_test(radcal_calib_init_test
   SOURCES camera_velocity_test.cpp closed_form_calibration_test.cpp closed_form_options_test.cpp
   LIBS radcal_calib radcal_radar radcal_sim)
+# tests for the batch problem from an initial guess.
+radcal_add_test(radcal_calib_batch_test
+  SOURCES batch_calibrator_test.cpp identifiability_test.cpp residual_radar_span_test.cpp
+  LIBS radcal_calib radcal_radar radcal_sim)

@@ -8,3 +8,9 @@ target_sources(radcal_calib PRIVATE closed_form_calibration.cpp)
 target_link_libraries(radcal_calib
   PUBLIC radcal_core radcal_geometry radcal_spline Ceres::ceres
   PRIVATE radcal_compile_options)
+# The batch problem from an initial guess: residuals, solve, identifiability, covariance.
+target_sources(radcal_calib PRIVATE batch_calibration_options.cpp)
+target_sources(radcal_calib PRIVATE batch_calibrator.cpp)
+target_sources(radcal_calib PRIVATE calibration_result.cpp)
+target_sources(radcal_calib PRIVATE identifiability.cpp)
+target_link_libraries(radcal_calib PUBLIC radcal_radar)

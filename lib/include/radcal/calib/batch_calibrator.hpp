@@ -1,0 +1,57 @@
+// CalibrateBatch: the batch radar-camera spatiotemporal calibration from an initial guess
+// (thesis chapter 5, Problem 10, eq. 5.41).
+//
+// Unknowns (eq. 5.40): the control points of an order-4 cumulative B-spline on SO(3) x R^3 for
+// the camera trajectory T_wc(t) (camera units), R_cr (an Eigen quaternion on a manifold whose
+// tangent is the rotation vector in the camera frame, R_cr <- Exp(d) R_cr), t_cr [m], tau [s],
+// bounded to +-window, and s (free, or fixed to 1 for metric egomotion). The radar velocity that
+// the spline predicts for a radar frame stamped t is, at camera time t + tau,
+//   v_r = R_cr^T (s v_c + omega_c x t_cr),
+// with v_c = R_wc^T dp_wc/dt the camera velocity in the camera frame (camera units / s) and
+// omega_c the camera's body angular velocity: the radar origin moves with the camera origin plus
+// the lever arm, p_wr = s p_wc + R_wc t_cr in metric world units, and v_r is that velocity seen in
+// r, R_wr^T = R_cr^T R_wc^T. Residuals:
+//   camera   Log(R_meas^T R_wc(t)) / sigma_r and (p_wc(t) - p_meas) / sigma_p per pose, Huber
+//            (eq. 5.21-5.22 written for a spline of the camera itself, which the camera's poses
+//            alone determine; T_cr enters only through the radar);
+//   radar    the ego-velocity residual (eq. 5.31) or the Doppler residual (residual_doppler.hpp);
+//   prior    the optional eq. 5.59 (residual_extrinsic_prior.hpp);
+//   regulariser  a weak acceleration prior on spline segments holding fewer than two camera poses
+//            (camera gaps), so that no control point is left undetermined.
+//
+// Pipeline: validate the inputs, estimate each radar frame's ego-velocity, pre-fit the spline to
+// the poses (FitPoseSpline; its residuals also give the camera noise when it is not set), build
+// and solve the joint problem (Levenberg-Marquardt, sparse normal Cholesky), then gate: the
+// solution must be Summary::IsSolutionUsable(), the covariance of (R_cr, t_cr, tau[, s]) is
+// taken from ceres::Covariance, and identifiability (identifiability.hpp) is computed from the
+// Jacobian at the solution with the trajectory marginalised out. A window that does not identify
+// every parameter is degenerate, never ok.
+//
+// Failures (status failed, with a message that says what): invalid options; a guess with a
+// non-finite or non-rotation value, a scale <= 0 or an offset outside the window; camera poses
+// that are too few, not strictly increasing, or span less than 4 knot spacings plus twice the
+// window; fewer than kMinRadarFrames radar frames with an estimate inside the camera's span; a
+// solver that ends without a usable solution.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "radcal/calib/batch_calibration_options.hpp"
+#include "radcal/calib/calibration_parameters.hpp"
+#include "radcal/calib/calibration_result.hpp"
+#include "radcal/core/radar_frame.hpp"
+#include "radcal/core/stamped_pose.hpp"
+
+namespace radcal::calib {
+
+/// The least number of usable radar frames in a window.
+inline constexpr std::size_t kMinRadarFrames = 20;
+
+/// radar_frames: radar clock, increasing stamps. camera_poses: T_wc on the camera clock.
+CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
+                                 const std::vector<StampedPose>& camera_poses,
+                                 const CalibrationParameters& initial_guess,
+                                 const BatchCalibrationOptions& options = {});
+
+}  // namespace radcal::calib

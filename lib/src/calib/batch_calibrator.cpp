@@ -1,0 +1,548 @@
+#include "radcal/calib/batch_calibrator.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/covariance.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "radcal/calib/batch_rotation_manifold.hpp"
+#include "radcal/calib/residual_camera_pose.hpp"
+#include "radcal/calib/residual_doppler.hpp"
+#include "radcal/calib/residual_ego_velocity.hpp"
+#include "radcal/calib/residual_extrinsic_prior.hpp"
+#include "radcal/calib/residual_radar_span.hpp"
+#include "radcal/geometry/quaternion.hpp"
+#include "radcal/radar/ego_velocity_estimator.hpp"
+#include "radcal/spline/pose_spline_fit.hpp"
+
+namespace radcal::calib {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+CalibrationResult Failed(CalibrationResult result, std::string message) {
+  result.status = CalibrationStatus::kFailed;
+  result.message = std::move(message);
+  return result;
+}
+
+// Seconds with four decimals, for messages.
+std::string Seconds(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4f s", s);
+  return buffer;
+}
+
+bool IsRotation(const Eigen::Matrix3d& R) {
+  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
+// An empty string when the poses can carry a spline of the requested spacing and window.
+std::string CheckCameraPoses(const std::vector<StampedPose>& poses,
+                             const BatchCalibrationOptions& options) {
+  if (poses.size() < 8) {
+    return "camera poses: " + std::to_string(poses.size()) + " given, at least 8 needed";
+  }
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const StampedPose& p = poses[i];
+    if (!p.p_world_body.allFinite() || !p.q_world_body.coeffs().allFinite() ||
+        p.q_world_body.norm() < 1e-6) {
+      return "camera pose " + std::to_string(i) + ": non-finite position or zero quaternion";
+    }
+    if (i > 0 && !(poses[i - 1].stamp < p.stamp)) {
+      return "camera pose " + std::to_string(i) + ": stamps must increase strictly";
+    }
+  }
+  const double span_s = ToSeconds(poses.back().stamp - poses.front().stamp);
+  const double needed_s =
+      4.0 * ToSeconds(options.knot_spacing) + 2.0 * options.time_offset_window_s;
+  if (span_s < needed_s) {
+    return "camera poses span " + Seconds(span_s) + ", at least " + Seconds(needed_s) +
+           " (4 knot spacings plus twice the time-offset window) needed";
+  }
+  return {};
+}
+
+// sigma from the residuals of a least-squares fit: rms^2 = d sigma^2 (1 - params / rows) for d
+// components per pose; the floor covers poses that the spline fits exactly.
+double SigmaFromFit(double rms, std::size_t poses, std::size_t knots, double floor) {
+  const double rows = 3.0 * static_cast<double>(poses);
+  const double params = 3.0 * static_cast<double>(knots);
+  if (rows <= params) return floor;
+  return std::max(floor, rms / std::sqrt(3.0 * (1.0 - params / rows)));
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+// The radar residual blocks of the problem, kept for the statistics at the solution.
+struct RadarBlock {
+  const ceres::CostFunction* cost = nullptr;
+  std::vector<double*> parameters;
+};
+
+struct CameraBlock {
+  const ceres::CostFunction* cost = nullptr;
+  std::vector<double*> parameters;
+  double sigma = 1.0;
+  bool rotation = true;
+};
+
+// Marginal information of the calibration blocks: H_cc - H_ck H_kk^-1 H_kc from the Jacobian at
+// the solution (tangent space, robust loss applied). False if the trajectory block is singular.
+bool MarginalInformation(ceres::Problem& problem, const std::vector<double*>& knot_blocks,
+                         const std::vector<double*>& calib_blocks, Eigen::MatrixXd* information) {
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = knot_blocks;
+  evaluate.parameter_blocks.insert(evaluate.parameter_blocks.end(), calib_blocks.begin(),
+                                   calib_blocks.end());
+  evaluate.num_threads = 1;
+  ceres::CRSMatrix crs;
+  if (!problem.Evaluate(evaluate, nullptr, nullptr, nullptr, &crs)) return false;
+  int calib_size = 0;
+  for (double* block : calib_blocks) calib_size += problem.ParameterBlockTangentSize(block);
+  const int knot_size = crs.num_cols - calib_size;
+
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(crs.values.size());
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[static_cast<std::size_t>(r)];
+         k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      triplets.emplace_back(r, crs.cols[kk], crs.values[kk]);
+    }
+  }
+  Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
+  J.setFromTriplets(triplets.begin(), triplets.end());
+  const Eigen::SparseMatrix<double> H = (J.transpose() * J).pruned();
+  const Eigen::SparseMatrix<double> H_kk = H.topLeftCorner(knot_size, knot_size);
+  const Eigen::MatrixXd H_kc = Eigen::MatrixXd(H.topRightCorner(knot_size, calib_size));
+  const Eigen::MatrixXd H_cc = Eigen::MatrixXd(H.bottomRightCorner(calib_size, calib_size));
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H_kk);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd X = ldlt.solve(H_kc);
+  if (ldlt.info() != Eigen::Success || !X.allFinite()) return false;
+  *information = H_cc - H_kc.transpose() * X;
+  *information = (0.5 * (*information + information->transpose())).eval();
+  return true;
+}
+
+}  // namespace
+
+CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
+                                 const std::vector<StampedPose>& camera_poses,
+                                 const CalibrationParameters& initial_guess,
+                                 const BatchCalibrationOptions& options) {
+  const Clock::time_point t_start = Clock::now();
+  CalibrationResult result;
+  result.knot_spacing_s = ToSeconds(options.knot_spacing);
+  result.radar_residual = ToString(options.radar_residual);
+  result.counts.radar_frames_total = radar_frames.size();
+
+  // --- Inputs -----------------------------------------------------------------------------
+  std::string error;
+  if (!options.IsValid(&error)) return Failed(std::move(result), "invalid options: " + error);
+  const double window_s = options.time_offset_window_s;
+  if (!IsRotation(initial_guess.T_cr.R) || !initial_guess.T_cr.t.allFinite()) {
+    return Failed(std::move(result), "initial guess: T_cr must be finite with a rotation matrix");
+  }
+  if (!std::isfinite(initial_guess.time_offset_s) ||
+      std::abs(initial_guess.time_offset_s) > window_s) {
+    return Failed(std::move(result), "initial guess: time offset " +
+                                         Seconds(initial_guess.time_offset_s) +
+                                         " outside the window +-" + Seconds(window_s));
+  }
+  if (!options.metric && !(std::isfinite(initial_guess.scale) && initial_guess.scale > 0.0)) {
+    return Failed(std::move(result), "initial guess: scale must be finite and > 0");
+  }
+  error = CheckCameraPoses(camera_poses, options);
+  if (!error.empty()) return Failed(std::move(result), error);
+  if (radar_frames.size() < kMinRadarFrames) {
+    return Failed(std::move(result), "radar: " + std::to_string(radar_frames.size()) +
+                                         " frames given, at least " +
+                                         std::to_string(kMinRadarFrames) + " needed");
+  }
+
+  // --- Camera spline pre-fit ---------------------------------------------------------------
+  spline::PoseSplineFitOptions fit_options;
+  fit_options.dt = options.knot_spacing;
+  if (options.camera_rotation_sigma_rad > 0.0) {
+    fit_options.rotation_sigma_rad = options.camera_rotation_sigma_rad;
+  }
+  if (options.camera_position_sigma > 0.0) {
+    fit_options.position_sigma_m = options.camera_position_sigma;
+  }
+  Result<spline::PoseSplineFit<4>> fit = spline::FitPoseSpline<4>(camera_poses, fit_options);
+  if (!fit.ok()) {
+    return Failed(std::move(result), "camera spline pre-fit: " + fit.error().message);
+  }
+  const spline::So3Spline<4>& rotation_fit = fit->rotation;
+  const spline::R3Spline<4>& position_fit = fit->position;
+  const std::size_t num_knots = rotation_fit.num_knots();
+  const double rotation_sigma =
+      options.camera_rotation_sigma_rad > 0.0
+          ? options.camera_rotation_sigma_rad
+          : SigmaFromFit(fit->summary.rms_rotation_rad, camera_poses.size(), num_knots,
+                         options.camera_rotation_sigma_floor_rad);
+  const double position_sigma = options.camera_position_sigma > 0.0
+                                    ? options.camera_position_sigma
+                                    : SigmaFromFit(fit->summary.rms_position_m, camera_poses.size(),
+                                                   num_knots, options.camera_position_sigma_floor);
+
+  // --- Parameters ---------------------------------------------------------------------------
+  std::vector<std::array<double, 4>> rotation_knots(num_knots);
+  std::vector<std::array<double, 3>> position_knots(num_knots);
+  for (std::size_t i = 0; i < num_knots; ++i) {
+    const Eigen::Quaterniond q =
+        geometry::QuaternionFromRotationMatrix<double>(rotation_fit.knot(i));
+    std::copy(q.coeffs().data(), q.coeffs().data() + 4, rotation_knots[i].data());
+    const Eigen::Vector3d& p = position_fit.knot(i);
+    std::copy(p.data(), p.data() + 3, position_knots[i].data());
+  }
+  std::array<double, 4> q_cr;
+  {
+    const Eigen::Quaterniond q =
+        geometry::QuaternionFromRotationMatrix<double>(initial_guess.T_cr.R);
+    std::copy(q.coeffs().data(), q.coeffs().data() + 4, q_cr.data());
+  }
+  std::array<double, 3> t_cr = {initial_guess.T_cr.t.x(), initial_guess.T_cr.t.y(),
+                                initial_guess.T_cr.t.z()};
+  double tau = initial_guess.time_offset_s;
+  double scale = options.metric ? 1.0 : initial_guess.scale;
+
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::EigenQuaternionManifold knot_manifold;
+  RotationVectorQuaternionManifold extrinsic_manifold;
+  ceres::HuberLoss camera_rotation_loss(options.camera_huber_sigmas);
+  ceres::HuberLoss camera_position_loss(options.camera_huber_sigmas);
+  ceres::HuberLoss ego_velocity_loss(options.ego_velocity_huber_sigmas);
+
+  for (std::size_t i = 0; i < num_knots; ++i) {
+    problem.AddParameterBlock(rotation_knots[i].data(), 4, &knot_manifold);
+    problem.AddParameterBlock(position_knots[i].data(), 3);
+  }
+  problem.AddParameterBlock(q_cr.data(), 4, &extrinsic_manifold);
+  problem.AddParameterBlock(t_cr.data(), 3);
+  problem.AddParameterBlock(&tau, 1);
+  problem.SetParameterLowerBound(&tau, 0, -window_s);
+  problem.SetParameterUpperBound(&tau, 0, window_s);
+  problem.AddParameterBlock(&scale, 1);
+  if (options.metric) {
+    problem.SetParameterBlockConstant(&scale);
+  } else {
+    problem.SetParameterLowerBound(&scale, 0, 1e-3 * scale);
+  }
+
+  // --- Camera residuals ---------------------------------------------------------------------
+  const spline::KnotGrid& grid = rotation_fit.grid();
+  const double inv_dt = grid.inv_dt_s();
+  const std::size_t num_segments = rotation_fit.num_segments();
+  std::vector<int> poses_per_segment(num_segments, 0);
+  std::vector<CameraBlock> camera_blocks;
+  camera_blocks.reserve(2 * camera_poses.size());
+  for (const StampedPose& pose : camera_poses) {
+    if (!rotation_fit.Contains(pose.stamp)) {
+      ++result.counts.camera_poses_rejected;
+      continue;
+    }
+    const spline::SegmentPosition seg = grid.Locate(pose.stamp);
+    ++poses_per_segment[seg.index];
+    std::vector<double*> q_blocks, p_blocks;
+    for (std::size_t j = 0; j < 4; ++j) {
+      q_blocks.push_back(rotation_knots[seg.index + j].data());
+      p_blocks.push_back(position_knots[seg.index + j].data());
+    }
+    ceres::CostFunction* rotation_cost = CameraRotationResidual::Create(
+        pose.q_world_body.normalized().toRotationMatrix(), seg.u, inv_dt, rotation_sigma);
+    ceres::CostFunction* position_cost =
+        CameraPositionResidual::Create(pose.p_world_body, seg.u, inv_dt, position_sigma);
+    problem.AddResidualBlock(rotation_cost, &camera_rotation_loss, q_blocks);
+    problem.AddResidualBlock(position_cost, &camera_position_loss, p_blocks);
+    camera_blocks.push_back({rotation_cost, q_blocks, rotation_sigma, true});
+    camera_blocks.push_back({position_cost, p_blocks, position_sigma, false});
+    ++result.counts.camera_poses_used;
+  }
+  // Camera gaps: the same weak acceleration prior as the pre-fit, on the same segments.
+  for (std::size_t s = 0; s < num_segments; ++s) {
+    if (poses_per_segment[s] >= fit_options.min_poses_per_segment) continue;
+    std::vector<double*> blocks;
+    for (std::size_t j = 0; j < 4; ++j) blocks.push_back(rotation_knots[s + j].data());
+    for (std::size_t j = 0; j < 4; ++j) blocks.push_back(position_knots[s + j].data());
+    problem.AddResidualBlock(
+        SplineAccelerationPrior::Create(inv_dt, fit_options.angular_acceleration_sigma_radps2,
+                                        fit_options.linear_acceleration_sigma_mps2),
+        nullptr, blocks);
+  }
+
+  // --- Radar residuals ----------------------------------------------------------------------
+  radar::EgoVelocityEstimator estimator(options.ego_velocity);
+  std::vector<radar::EgoVelocityResult> estimates(radar_frames.size());
+  std::vector<double> frame_sigmas;
+  for (std::size_t k = 0; k < radar_frames.size(); ++k) {
+    estimator.Estimate(radar_frames[k], &estimates[k]);
+    if (estimates[k].status == radar::EgoVelocityStatus::kOk) {
+      frame_sigmas.push_back(estimates[k].residual_sigma_mps);
+    }
+  }
+  const double doppler_sigma = options.doppler_sigma_mps > 0.0
+                                   ? options.doppler_sigma_mps
+                                   : std::max(Median(frame_sigmas), 1e-3);
+
+  const Duration window = DurationFromSeconds(window_s);
+  const Timestamp domain_end = rotation_fit.end_time();
+  std::vector<RadarBlock> radar_blocks;
+  radar_blocks.reserve(radar_frames.size());
+  for (std::size_t k = 0; k < radar_frames.size(); ++k) {
+    const RadarFrame& frame = radar_frames[k];
+    const radar::EgoVelocityResult& estimate = estimates[k];
+    const Timestamp lo = frame.stamp - window;
+    const Timestamp hi = frame.stamp + window;
+    if (!radar::HasEstimate(estimate.status) || lo < grid.t0() || !(hi < domain_end)) {
+      ++result.counts.radar_frames_rejected;
+      result.counts.detections_rejected += frame.points.size();
+      continue;
+    }
+    const std::size_t seg_lo = grid.Locate(lo).index;
+    const std::size_t seg_hi = grid.Locate(hi).index;
+    const int span_knots = static_cast<int>(seg_hi - seg_lo) + 4;
+    const spline::CeresSplineHelper<4> span(grid.KnotTime(seg_lo), options.knot_spacing,
+                                            span_knots);
+    ceres::CostFunction* cost = nullptr;
+    ceres::LossFunction* loss = nullptr;
+    std::size_t used = 0;
+    if (options.radar_residual == RadarResidualKind::kEgoVelocity) {
+      cost = EgoVelocityResidual::Create(estimate, frame.stamp, span);
+      loss = &ego_velocity_loss;
+      used = estimate.inlier_count;
+    } else {
+      DopplerResidual model;
+      model.sigma_mps = doppler_sigma;
+      model.cauchy_sigmas = options.doppler_cauchy_sigmas;
+      for (std::size_t i = 0; i < frame.points.size(); ++i) {
+        const RadarPoint& p = frame.points[i];
+        const Eigen::Vector3d xyz(p.x_m, p.y_m, p.z_m);
+        const double range = xyz.norm();
+        if (options.doppler_use_inliers_only && estimate.inlier_mask[i] == 0) continue;
+        if (!xyz.allFinite() || !std::isfinite(p.doppler_mps) || range < 1e-3) continue;
+        model.directions.push_back(xyz / range);
+        model.doppler_mps.push_back(p.doppler_mps);
+      }
+      used = model.size();
+      if (used >= 4) cost = DopplerResidual::Create(std::move(model), frame.stamp, span);
+    }
+    if (cost == nullptr) {
+      ++result.counts.radar_frames_rejected;
+      result.counts.detections_rejected += frame.points.size();
+      continue;
+    }
+    RadarBlock block;
+    block.cost = cost;
+    for (int j = 0; j < span_knots; ++j) {
+      block.parameters.push_back(rotation_knots[seg_lo + static_cast<std::size_t>(j)].data());
+    }
+    for (int j = 0; j < span_knots; ++j) {
+      block.parameters.push_back(position_knots[seg_lo + static_cast<std::size_t>(j)].data());
+    }
+    block.parameters.insert(block.parameters.end(), {q_cr.data(), t_cr.data(), &tau, &scale});
+    problem.AddResidualBlock(cost, loss, block.parameters);
+    radar_blocks.push_back(std::move(block));
+    ++result.counts.radar_frames_used;
+    result.counts.detections_used += used;
+    result.counts.detections_rejected += frame.points.size() - used;
+  }
+  if (radar_blocks.size() < kMinRadarFrames) {
+    return Failed(std::move(result),
+                  "radar: " + std::to_string(radar_blocks.size()) +
+                      " frames with an ego-velocity estimate inside the camera poses' time span "
+                      "(+- the time-offset window), at least " +
+                      std::to_string(kMinRadarFrames) + " needed");
+  }
+
+  if (options.prior) {
+    problem.AddResidualBlock(
+        ExtrinsicPriorResidual::Create(options.prior->T_cr, options.prior->translation_sigma_m,
+                                       options.prior->rotation_sigma_rad),
+        nullptr, q_cr.data(), t_cr.data());
+  }
+
+  // --- Solve --------------------------------------------------------------------------------
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.num_threads = options.num_threads;
+  solver_options.function_tolerance = 1e-9;
+  solver_options.parameter_tolerance = 1e-10;
+  solver_options.logging_type = ceres::SILENT;
+  // The bounds on tau and s are enforced by projection; the projected line search that Ceres
+  // would add for bounded problems doubles the Jacobian evaluations without a better step.
+  solver_options.max_num_line_search_step_size_iterations = 0;
+  ceres::Solver::Summary summary;
+  const Clock::time_point t_solve = Clock::now();
+  ceres::Solve(solver_options, &problem, &summary);
+  result.solver.solve_time_s = SecondsSince(t_solve);
+  result.solver.usable = summary.IsSolutionUsable();
+  result.solver.termination = ceres::TerminationTypeToString(summary.termination_type);
+  result.solver.iterations = static_cast<int>(summary.iterations.size());
+  result.solver.initial_cost = summary.initial_cost;
+  result.solver.final_cost = summary.final_cost;
+
+  {
+    Eigen::Map<Eigen::Quaterniond> q(q_cr.data());
+    q.normalize();
+    result.parameters.T_cr.R = geometry::RotationMatrixFromQuaternion<double>(q);
+    result.parameters.T_cr.t = Eigen::Vector3d(t_cr[0], t_cr[1], t_cr[2]);
+    result.parameters.time_offset_s = tau;
+    result.parameters.scale = scale;
+  }
+  if (!result.solver.usable) {
+    result.solver.total_time_s = SecondsSince(t_start);
+    return Failed(std::move(result), "solver ended without a usable solution: " + summary.message);
+  }
+
+  // --- Residual statistics ------------------------------------------------------------------
+  {
+    double whitened_sq = 0.0, raw_sq = 0.0;
+    std::size_t whitened_n = 0, raw_n = 0;
+    for (const RadarBlock& block : radar_blocks) {
+      CameraMotion<double> motion;
+      if (options.radar_residual == RadarResidualKind::kEgoVelocity) {
+        const auto* cost =
+            static_cast<const RadarSpanCostFunction<EgoVelocityResidual>*>(block.cost);
+        if (!cost->Motion(block.parameters.data(), &motion)) continue;
+        const Eigen::Vector3d e =
+            PredictRadarVelocity(q_cr.data(), t_cr.data(), &scale, motion) - cost->model().v_r_mps;
+        const Eigen::Vector3d w = cost->model().sqrt_information * e;
+        whitened_sq += w.squaredNorm();
+        whitened_n += 3;
+        raw_sq += e.squaredNorm();
+        raw_n += 3;
+      } else {
+        const auto* cost = static_cast<const RadarSpanCostFunction<DopplerResidual>*>(block.cost);
+        if (!cost->Motion(block.parameters.data(), &motion)) continue;
+        const DopplerResidual& model = cost->model();
+        const Eigen::VectorXd e =
+            model.RawResiduals(PredictRadarVelocity(q_cr.data(), t_cr.data(), &scale, motion));
+        raw_sq += e.squaredNorm();
+        raw_n += static_cast<std::size_t>(e.size());
+        whitened_sq += e.squaredNorm() / (model.sigma_mps * model.sigma_mps);
+        whitened_n += static_cast<std::size_t>(e.size());
+        result.residuals.radar_detections_beyond_3_sigma +=
+            static_cast<std::size_t>((e.array().abs() > 3.0 * model.sigma_mps).count());
+      }
+    }
+    if (whitened_n > 0) {
+      result.residuals.radar_whitened_rms =
+          std::sqrt(whitened_sq / static_cast<double>(whitened_n));
+    }
+    if (raw_n > 0) result.residuals.radar_rms_mps = std::sqrt(raw_sq / static_cast<double>(raw_n));
+    double rotation_sq = 0.0, position_sq = 0.0;
+    std::size_t rotation_n = 0, position_n = 0;
+    for (const CameraBlock& block : camera_blocks) {
+      std::array<double, 3> r{};
+      if (!block.cost->Evaluate(block.parameters.data(), r.data(), nullptr)) continue;
+      const double sq = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * block.sigma * block.sigma;
+      if (block.rotation) {
+        rotation_sq += sq;
+        ++rotation_n;
+      } else {
+        position_sq += sq;
+        ++position_n;
+      }
+    }
+    if (rotation_n > 0) {
+      result.residuals.camera_rotation_rms_rad =
+          std::sqrt(rotation_sq / static_cast<double>(rotation_n));
+    }
+    if (position_n > 0) {
+      result.residuals.camera_position_rms =
+          std::sqrt(position_sq / static_cast<double>(position_n));
+    }
+  }
+
+  // --- Identifiability and covariance -------------------------------------------------------
+  std::vector<double*> knot_blocks;
+  for (auto& q : rotation_knots) knot_blocks.push_back(q.data());
+  for (auto& p : position_knots) knot_blocks.push_back(p.data());
+  std::vector<double*> calib_blocks = {q_cr.data(), t_cr.data(), &tau};
+  if (!options.metric) calib_blocks.push_back(&scale);
+  result.parameter_names = {"rot_x", "rot_y", "rot_z", "t_x", "t_y", "t_z", "tau"};
+  if (!options.metric) result.parameter_names.push_back("scale");
+  const Eigen::Index dim = static_cast<Eigen::Index>(result.parameter_names.size());
+
+  Eigen::MatrixXd information;
+  if (!MarginalInformation(problem, knot_blocks, calib_blocks, &information)) {
+    result.solver.total_time_s = SecondsSince(t_start);
+    return Failed(std::move(result),
+                  "the camera trajectory is not determined by the poses (singular spline "
+                  "information)");
+  }
+  result.identifiability = AnalyzeIdentifiability(information, scale, options.identifiability);
+
+  const Clock::time_point t_covariance = Clock::now();
+  ceres::Covariance::Options covariance_options;
+  covariance_options.num_threads = options.num_threads;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t i = 0; i < calib_blocks.size(); ++i) {
+    for (std::size_t j = i; j < calib_blocks.size(); ++j) {
+      pairs.emplace_back(calib_blocks[i], calib_blocks[j]);
+    }
+  }
+  if (covariance.Compute(pairs, &problem)) {
+    result.covariance.resize(dim, dim);
+    std::vector<const double*> blocks(calib_blocks.begin(), calib_blocks.end());
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(dim, dim);
+    if (covariance.GetCovarianceMatrixInTangentSpace(blocks, cov.data())) {
+      result.covariance = cov;
+      result.stddev = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+      result.has_covariance = result.covariance.allFinite();
+    }
+  }
+  result.solver.covariance_time_s = SecondsSince(t_covariance);
+
+  // --- Verdict ------------------------------------------------------------------------------
+  result.status = CalibrationStatus::kOk;
+  if (!result.identifiability.identifiable) {
+    result.status = CalibrationStatus::kDegenerate;
+    result.message = result.identifiability.description;
+  } else if (!result.has_covariance) {
+    result.status = CalibrationStatus::kDegenerate;
+    result.message = "the covariance of the calibration is rank deficient";
+  } else {
+    const double tau_sigma = result.stddev[6];
+    if (std::abs(tau) > window_s - std::max(3.0 * tau_sigma, 1e-3 * window_s)) {
+      result.status = CalibrationStatus::kDegenerate;
+      result.message = "time offset " + Seconds(tau) + " at the edge of the search window +-" +
+                       Seconds(window_s) + ": widen the window";
+    }
+  }
+  result.solver.total_time_s = SecondsSince(t_start);
+  return result;
+}
+
+}  // namespace radcal::calib
