@@ -10,6 +10,7 @@
 #include <system_error>
 #include <vector>
 
+#include "../support/temp_folder.hpp"
 #include "radcal/can/ti_can_encoder.hpp"
 #include "radcal/can/ti_can_options.hpp"
 #include "radcal/core/radar_frame.hpp"
@@ -51,24 +52,6 @@ inline std::vector<io::CandumpRecord> RecordsOf(const RadarFrame& frame,
   return std::move(records).value();
 }
 
-class TempFolder {
- public:
-  TempFolder() {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "radcal_can_test_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) std::abort();
-    path_ = pattern;
-  }
-  TempFolder(const TempFolder&) = delete;
-  TempFolder& operator=(const TempFolder&) = delete;
-  ~TempFolder() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using radcal::testing::TempFolder;
 
 }  // namespace radcal::can::testing
