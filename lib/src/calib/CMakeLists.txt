@@ -14,3 +14,5 @@ target_sources(radcal_calib PRIVATE batch_calibrator.cpp)
 target_sources(radcal_calib PRIVATE calibration_result.cpp)
 target_sources(radcal_calib PRIVATE identifiability.cpp)
 target_link_libraries(radcal_calib PUBLIC radcal_radar)
+# The offline pipeline: ego-velocity -> closed form -> batch.
+target_sources(radcal_calib PRIVATE calibration_pipeline.cpp)

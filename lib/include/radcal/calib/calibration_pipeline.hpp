@@ -1,0 +1,68 @@
+// Calibrate: the whole offline calibration of one window, from raw radar frames and camera poses
+// to extrinsic, time offset, scale and their uncertainty, with no initial guess.
+//
+// The batch problem (CalibrateBatch) is non-convex in R_cr and tau and needs a start inside its
+// basin; a radar mounted facing backwards is far outside any default. So the pipeline runs in
+// stages, each starting the next:
+//   1. per-frame radar ego-velocity (RANSAC on Doppler) and a smoothing spline of the camera poses;
+//   2. the closed form of METHOD.md: linear in A = R_cr / s and b = t_cr / s on a grid of tau, A
+//      projected onto (1/s) SO(3), then refined (SolveClosedForm);
+//   3. the batch problem from that start, with the tightly coupled residual by default.
+// A user-supplied guess replaces stage 2 (the closed form still runs, for the report). An
+// extrinsic prior is a guess too when the closed form finds the window degenerate: that is the
+// vehicle case, where planar motion leaves the radar height unobservable and the prior fills it.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "radcal/calib/batch_calibration_options.hpp"
+#include "radcal/calib/calibration_parameters.hpp"
+#include "radcal/calib/calibration_result.hpp"
+#include "radcal/calib/closed_form_options.hpp"
+#include "radcal/calib/closed_form_result.hpp"
+#include "radcal/core/radar_frame.hpp"
+#include "radcal/core/stamped_pose.hpp"
+
+namespace radcal::calib {
+
+struct CalibrationOptions {
+  /// The batch problem. Its `metric` and `time_offset_window_s` also govern the closed form, so
+  /// the two stages always search the same space.
+  BatchCalibrationOptions batch;
+  /// The closed form's own knobs (tau grid step, robust weights, degeneracy thresholds).
+  ClosedFormOptions closed_form;
+  /// Optional start for the batch problem instead of the closed form.
+  std::optional<CalibrationParameters> initial_guess;
+  /// Called with a one-line message at each stage (for progress on a terminal); may be empty.
+  std::function<void(std::string_view)> progress;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Where the batch problem started.
+enum class InitialGuessSource { kClosedForm, kUser, kPrior, kNone };
+
+const char* ToString(InitialGuessSource source);
+
+struct CalibrationReport {
+  /// The answer: status ok / degenerate / failed, parameters, covariance, identifiability.
+  CalibrationResult result;
+  /// The closed-form stage, when it ran to an answer (also on a degenerate window).
+  std::optional<ClosedFormResult> closed_form;
+  /// Why the closed form gave no answer (too few frames, no camera spline, ...); empty otherwise.
+  std::string closed_form_error;
+  InitialGuessSource initial_guess_source = InitialGuessSource::kNone;
+  CalibrationParameters initial_guess;
+};
+
+/// Never throws and never returns a number on bad input: malformed or too-short data give
+/// status kFailed with a message naming the problem.
+CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
+                            const std::vector<StampedPose>& camera_poses,
+                            const CalibrationOptions& options);
+
+}  // namespace radcal::calib

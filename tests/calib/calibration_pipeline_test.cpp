@@ -1,0 +1,152 @@
+// The whole offline calibration with no initial guess: closed form, then the batch problem.
+#include "radcal/calib/calibration_pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "batch_test_support.hpp"
+
+namespace radcal::calib {
+namespace {
+
+using sim::MountingKind;
+using sim::TrajectoryProfile;
+using testing::Error;
+using testing::MakeScenarioOptions;
+using testing::Truth;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+CalibrationOptions Options(bool metric) {
+  CalibrationOptions options;
+  options.batch.metric = metric;
+  return options;
+}
+
+// Every component within 4 reported sigma and the absolute limits of the batch tests.
+void ExpectAccurate(const CalibrationResult& r, const CalibrationParameters& truth) {
+  ASSERT_EQ(r.status, CalibrationStatus::kOk) << r.message;
+  ASSERT_TRUE(r.has_covariance);
+  const bool with_scale = r.parameter_names.size() == 8;
+  const Eigen::VectorXd e = Error(r, truth, with_scale);
+  for (Eigen::Index i = 0; i < e.size(); ++i) {
+    EXPECT_LE(std::abs(e[i]), 4.0 * r.stddev[i])
+        << r.parameter_names[static_cast<std::size_t>(i)] << " error " << e[i];
+  }
+  EXPECT_LE(e.head<3>().norm(), 0.5 * kDeg);
+  EXPECT_LE(e.segment<3>(3).norm(), 0.03);
+  EXPECT_LE(std::abs(e[6]), 0.003);
+  if (with_scale) {
+    EXPECT_LE(std::abs(e[7]) / truth.scale, 0.01);
+  }
+}
+
+TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
+  sim::ScenarioOptions scenario_options =
+      MakeScenarioOptions(TrajectoryProfile::kHandheld, 21, false);
+  scenario_options.mounting.kind = MountingKind::kBackward;
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  std::vector<std::string> progress;
+  CalibrationOptions options = Options(false);
+  options.progress = [&progress](std::string_view line) { progress.emplace_back(line); };
+
+  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+
+  ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
+  EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
+  ExpectAccurate(report.result, Truth(scenario));
+  ASSERT_GE(progress.size(), 3u);
+  EXPECT_NE(progress.front().find("closed form"), std::string::npos);
+  EXPECT_NE(progress.back().find("batch: ok"), std::string::npos);
+}
+
+TEST(CalibrationPipelineTest, ArbitraryMountingMetricPoses) {
+  sim::ScenarioOptions scenario_options = MakeScenarioOptions(TrajectoryProfile::kAgile, 22, true);
+  scenario_options.mounting.kind = MountingKind::kArbitrary;
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  const CalibrationReport report =
+      Calibrate(scenario.radar_frames, scenario.camera_poses, Options(true));
+  ExpectAccurate(report.result, Truth(scenario));
+  EXPECT_EQ(report.result.parameters.scale, 1.0);
+}
+
+// Outliers are 20 % of the detections (the simulator's default is 10 %): the robust losses keep
+// them from pulling the answer.
+TEST(CalibrationPipelineTest, TwentyPercentOutliersDoNotBiasTheResult) {
+  sim::ScenarioOptions scenario_options =
+      MakeScenarioOptions(TrajectoryProfile::kHandheld, 23, false);
+  scenario_options.radar.outlier_fraction = 0.2;
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  const CalibrationReport report =
+      Calibrate(scenario.radar_frames, scenario.camera_poses, Options(false));
+  ExpectAccurate(report.result, Truth(scenario));
+}
+
+// Planar driving leaves the radar height (and more) unobservable: without a prior the answer is
+// `degenerate`, never a number dressed as a success; with the prior it converges and reports
+// an uncertainty no smaller than the prior allows on the unexcited height.
+TEST(CalibrationPipelineTest, VehicleIsDegenerateWithoutPriorAndConvergesWithOne) {
+  const sim::Scenario scenario =
+      sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kVehicle, 24, true));
+  const CalibrationReport without =
+      Calibrate(scenario.radar_frames, scenario.camera_poses, Options(true));
+  EXPECT_EQ(without.result.status, CalibrationStatus::kDegenerate) << without.result.message;
+  EXPECT_FALSE(without.result.message.empty());
+
+  CalibrationOptions options = Options(true);
+  ExtrinsicPrior prior;
+  prior.T_cr = geometry::SE3<double>(
+      geometry::ExpSO3<double>(Eigen::Vector3d(0.0, 5.0 * kDeg, 0.0)) * scenario.truth.T_cr.R,
+      scenario.truth.T_cr.t + Eigen::Vector3d(0.03, -0.02, 0.05));
+  options.batch.prior = prior;
+  const CalibrationReport with = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  ASSERT_EQ(with.result.status, CalibrationStatus::kOk) << with.result.message;
+  const Eigen::VectorXd e = Error(with.result, Truth(scenario), false);
+  for (Eigen::Index i = 0; i < e.size(); ++i) {
+    EXPECT_LE(std::abs(e[i]), 4.0 * with.result.stddev[i])
+        << with.result.parameter_names[static_cast<std::size_t>(i)];
+  }
+  // The prior's own 0.1 m bounds what the data cannot improve; the reported sigma must show that
+  // some translation direction is known only to a few centimetres, not to millimetres.
+  EXPECT_GT(with.result.stddev.segment<3>(3).maxCoeff(), 0.01);
+}
+
+TEST(CalibrationPipelineTest, AUserGuessReplacesTheClosedFormStart) {
+  const sim::Scenario scenario =
+      sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kHandheld, 25, true, 20.0));
+  CalibrationOptions options = Options(true);
+  options.initial_guess = testing::Perturb(Truth(scenario), 5, 2.0 * kDeg, 0.02, 0.004, 0.0);
+  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kUser);
+  ExpectAccurate(report.result, Truth(scenario));
+}
+
+TEST(CalibrationPipelineTest, TooLittleDataFailsWithAReasonAndNoNumber) {
+  const sim::Scenario scenario =
+      sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kHandheld, 26, true, 20.0));
+  const std::vector<RadarFrame> few_frames(scenario.radar_frames.begin(),
+                                           scenario.radar_frames.begin() + 5);
+  const CalibrationReport report = Calibrate(few_frames, scenario.camera_poses, Options(true));
+  EXPECT_EQ(report.result.status, CalibrationStatus::kFailed);
+  EXPECT_FALSE(report.result.message.empty());
+  EXPECT_FALSE(report.result.has_covariance);
+
+  const CalibrationReport no_camera = Calibrate(scenario.radar_frames, {}, Options(true));
+  EXPECT_EQ(no_camera.result.status, CalibrationStatus::kFailed);
+  EXPECT_NE(no_camera.result.message.find("camera"), std::string::npos) << no_camera.result.message;
+}
+
+TEST(CalibrationPipelineTest, InvalidOptionsFail) {
+  CalibrationOptions options;
+  options.batch.time_offset_window_s = -1.0;
+  const CalibrationReport report = Calibrate({}, {}, options);
+  EXPECT_EQ(report.result.status, CalibrationStatus::kFailed);
+  EXPECT_NE(report.result.message.find("options"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace radcal::calib
