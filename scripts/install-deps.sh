@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-14 libclang-rt-14-dev
   libbz2-dev liblz4-dev
+  libapriltag-dev liblcm-dev liblcm-bin libglib2.0-dev cyclonedds-dev cyclonedds-tools
 )
 
 missing=()

@@ -42,15 +42,16 @@ TEST_F(SimulateCommand, WritesTruthDetectionsAndPosesThatTheReadersAccept) {
   EXPECT_NE(output.find("profile handheld, seed 7"), std::string::npos) << output;
 
   const nlohmann::json truth = nlohmann::json::parse(ReadAll(dir_ / "truth.json"));
-  for (const char* key : {"R_cr", "t_cr", "time_offset_s", "scale", "profile", "seed"}) {
+  for (const char* key : {"T_cam_radar", "time_offset_s", "scale", "profile", "seed"}) {
     EXPECT_TRUE(truth.contains(key)) << key;
   }
   EXPECT_EQ(truth["profile"], "handheld");
   EXPECT_EQ(truth["seed"], 7);
   Eigen::Matrix3d R_cr;
   for (int i = 0; i < 3; ++i) {
-    ASSERT_EQ(truth["R_cr"][i].size(), 3u);
-    for (int j = 0; j < 3; ++j) R_cr(i, j) = truth["R_cr"][i][j].get<double>();
+    const nlohmann::json& row = truth["T_cam_radar"]["rotation_matrix"][i];
+    ASSERT_EQ(row.size(), 3u);
+    for (int j = 0; j < 3; ++j) R_cr(i, j) = row[j].get<double>();
   }
   EXPECT_LT((R_cr * R_cr.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
   EXPECT_NEAR(R_cr.determinant(), 1.0, 1e-12);

@@ -6,7 +6,9 @@ add_executable(radcal
   simulate_command.cpp
   decode_command.cpp
   ego_velocity_command.cpp
-  record_can_command.cpp)
-target_link_libraries(radcal PRIVATE radcal_sim radcal_io radcal_replay radcal_radar radcal_can radcal_ti_mmwave
+  record_can_command.cpp
+  calibration_json.cpp
+  calibrate_command.cpp)
+target_link_libraries(radcal PRIVATE radcal_sim radcal_io radcal_replay radcal_radar radcal_calib radcal_rosbag radcal_can radcal_ti_mmwave
                                      nlohmann_json::nlohmann_json spdlog::spdlog
                                      radcal_compile_options)

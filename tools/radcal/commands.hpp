@@ -13,6 +13,8 @@ enum ExitCode : int {
   kExitFailure =
       1,           // the command ran but could not do its job (unreadable input, failed write, ...)
   kExitUsage = 2,  // the command line itself is wrong
+  kExitDegenerate = 3,         // calibrate: the motion did not excite every parameter
+  kExitCalibrationFailed = 4,  // calibrate: the data could not give an answer
 };
 
 using Arguments = std::vector<std::string_view>;
@@ -21,5 +23,6 @@ int RunSimulate(const Arguments& args);
 int RunDecode(const Arguments& args);
 int RunEgoVelocity(const Arguments& args);
 int RunRecordCan(const Arguments& args);
+int RunCalibrate(const Arguments& args);
 
 }  // namespace radcal::cli

@@ -6,6 +6,7 @@
 #include <string>
 #include <system_error>
 
+#include "calibration_json.hpp"
 #include "command_line.hpp"
 #include "commands.hpp"
 #include "radcal/can/ti_can_encoder.hpp"
@@ -76,15 +77,9 @@ Result<std::vector<io::CandumpRecord>> EncodeCanFdLog(const std::vector<RadarFra
 
 nlohmann::json TruthJson(const sim::Scenario& scenario) {
   const sim::ScenarioTruth& truth = scenario.truth;
-  const Eigen::Matrix3d& R_cr = truth.T_cr.R;
-  nlohmann::json rows = nlohmann::json::array();
-  for (int i = 0; i < 3; ++i) rows.push_back({R_cr(i, 0), R_cr(i, 1), R_cr(i, 2)});
-  const Eigen::Vector4d q_cr_wxyz = geometry::ToWxyz(geometry::QuaternionFromRotationMatrix(R_cr));
   const sim::ScenarioOptions& options = scenario.options;
   return {
-      {"R_cr", rows},
-      {"quaternion_cr_wxyz", {q_cr_wxyz[0], q_cr_wxyz[1], q_cr_wxyz[2], q_cr_wxyz[3]}},
-      {"t_cr", {truth.T_cr.t.x(), truth.T_cr.t.y(), truth.T_cr.t.z()}},
+      {"T_cam_radar", ExtrinsicJson(truth.T_cr)},
       {"time_offset_s", ToSeconds(truth.time_offset)},
       {"scale", truth.scale},
       {"profile", sim::ToString(truth.profile)},
