@@ -76,7 +76,7 @@ bool BatchCalibrationOptions::IsValid(std::string* error) const {
       return Fail(error, "prior.T_cr must be finite with a rotation matrix");
     }
   }
-  if (max_iterations < 1) return Fail(error, "max_iterations must be >= 1");
+  if (max_iterations < 0) return Fail(error, "max_iterations must be >= 0");
   if (num_threads < 1) return Fail(error, "num_threads must be >= 1");
   if (!identifiability.IsValid(&inner)) return Fail(error, inner);
   return true;

@@ -84,6 +84,8 @@ struct BatchCalibrationOptions {
 
   std::optional<ExtrinsicPrior> prior;
 
+  /// Solver iterations. 0 solves nothing: the covariance and identifiability are evaluated at the
+  /// initial guess, which at the true values is the Cramer-Rao bound the benchmark compares with.
   int max_iterations = 50;
   int num_threads = 1;
 
