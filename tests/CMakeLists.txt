@@ -10,6 +10,7 @@ add_subdirectory(radar)
 add_subdirectory(rosbag)
 add_subdirectory(replay)
 add_subdirectory(calib)
+add_subdirectory(camera_capture)
 add_subdirectory(cli)
 
 # CI fails on unformatted code: the format check is part of the test suite.
