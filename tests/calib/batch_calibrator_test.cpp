@@ -137,6 +137,33 @@ TEST(BatchCalibratorTest, CovarianceIsConsistentOverSeedsHandheldDoppler) {
   EXPECT_LE(sum, 76.0);
 }
 
+// Checkerboard PnP poses carry their own covariance, whose rotation-translation correlation is
+// strong; weighting each pose by it keeps the covariance consistent on agile motion at high
+// corner noise, where one common sigma per pose gave a mean NEES of 12 to 17. Same chi-square
+// bounds as above. Without outliers: on slow agile motion a multipath ghost's Doppler error is
+// below the noise, so ghosts bias the answer slightly (see the README), which is not what this
+// test is about.
+TEST(BatchCalibratorTest, CovarianceIsConsistentWithPnpPoseCovariancesAgile) {
+  double sum = 0.0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    sim::ScenarioOptions scenario_options =
+        MakeScenarioOptions(TrajectoryProfile::kAgile, 40 + seed, false);
+    scenario_options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
+    scenario_options.camera.board.corner_sigma_px = 0.4;
+    scenario_options.radar.outlier_fraction = 0.0;
+    const CalibrationRun run =
+        Calibrate(scenario_options, Options(false, RadarResidualKind::kDoppler), seed);
+    ASSERT_TRUE(run.result.has_covariance) << run.result.message;
+    const Eigen::VectorXd e = Error(run.result, run.truth, true);
+    const double nees = e.dot(run.result.covariance.ldlt().solve(e));
+    std::printf("seed %d: NEES %.2f\n", static_cast<int>(seed), nees);
+    sum += nees;
+  }
+  std::printf("mean NEES %.2f (dimension 8)\n", sum / 6.0);
+  EXPECT_GE(sum, 25.0);
+  EXPECT_LE(sum, 76.0);
+}
+
 // The reported covariance (ceres::Covariance) and the identifiability (the Schur complement of
 // the Jacobian at the solution) are two computations of the same matrix and its inverse.
 TEST(BatchCalibratorTest, CovarianceIsTheInverseOfTheIdentifiabilityInformation) {

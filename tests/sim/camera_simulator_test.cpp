@@ -143,8 +143,17 @@ TEST(CameraSimulatorTest, PnpErrorsMatchPixelNoise) {
     return uv;
   };
   double nees_sum = 0.0;
+  double reported_nees_sum = 0.0;
   double max_translation_error_m = 0.0;
   for (const StampedPose& pose : scenario.camera_poses) {
+    // The covariance the pose carries (StampedPose convention, of T_wc) explains its own error.
+    ASSERT_TRUE(pose.covariance.has_value());
+    const geometry::SE3<double> T_wc = ExpectedPose(scenario, pose.stamp);
+    Eigen::Matrix<double, 6, 1> e_wc;
+    e_wc.head<3>() = geometry::LogSO3<double>(PoseOf(pose).R * T_wc.R.transpose());
+    e_wc.tail<3>() = pose.p_world_body - T_wc.t;
+    reported_nees_sum += e_wc.dot(pose.covariance->ldlt().solve(e_wc));
+
     const geometry::SE3<double> T_cb = ExpectedPose(scenario, pose.stamp).Inverse();
     const geometry::SE3<double> T_cb_est = PoseOf(pose).Inverse();
     Eigen::Matrix<double, Eigen::Dynamic, 6> J(2 * static_cast<Eigen::Index>(corners.size()), 6);
@@ -171,6 +180,8 @@ TEST(CameraSimulatorTest, PnpErrorsMatchPixelNoise) {
   RecordProperty("mean_nees", std::to_string(nees_sum / n));
   RecordProperty("max_translation_error_m", std::to_string(max_translation_error_m));
   EXPECT_NEAR(nees_sum / n, 6.0, 0.6);
+  RecordProperty("mean_reported_nees", std::to_string(reported_nees_sum / n));
+  EXPECT_NEAR(reported_nees_sum / n, 6.0, 0.6);
 }
 
 TEST(CameraSimulatorTest, PnpWithWrongSquareSizeGivesScaledPoses) {

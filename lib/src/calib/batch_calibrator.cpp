@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -103,12 +105,37 @@ struct RadarBlock {
   std::vector<double*> parameters;
 };
 
+// A camera residual block and what turns its whitened residual back into errors: a common sigma
+// for the rotation-only and position-only blocks, the inverse square-root information for a
+// whole-pose block (rotation rows first).
 struct CameraBlock {
+  enum class Kind { kRotation, kPosition, kPose };
   const ceres::CostFunction* cost = nullptr;
   std::vector<double*> parameters;
+  Kind kind = Kind::kRotation;
   double sigma = 1.0;
-  bool rotation = true;
+  Eigen::Matrix<double, 6, 6> unwhiten = Eigen::Matrix<double, 6, 6>::Identity();
 };
+
+// L^T with L L^T = (covariance + floor)^-1 for a pose's own covariance, or nothing when the
+// covariance is not usable (not finite, not positive definite). The floors keep a pose that
+// claims near-perfect accuracy from outweighing everything else, as they do for the common sigma.
+std::optional<Eigen::Matrix<double, 6, 6>> PoseSqrtInformation(
+    const Eigen::Matrix<double, 6, 6>& covariance, const BatchCalibrationOptions& options) {
+  if (!covariance.allFinite()) return std::nullopt;
+  Eigen::Matrix<double, 6, 6> floored = 0.5 * (covariance + covariance.transpose());
+  floored.diagonal().head<3>().array() +=
+      options.camera_rotation_sigma_floor_rad * options.camera_rotation_sigma_floor_rad;
+  floored.diagonal().tail<3>().array() +=
+      options.camera_position_sigma_floor * options.camera_position_sigma_floor;
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> covariance_llt(floored);
+  if (covariance_llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> information =
+      covariance_llt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> information_llt(information);
+  if (information_llt.info() != Eigen::Success) return std::nullopt;
+  return Eigen::Matrix<double, 6, 6>(information_llt.matrixU());
+}
 
 // Marginal information of the calibration blocks: H_cc - H_ck H_kk^-1 H_kc from the Jacobian at
 // the solution (tangent space, robust loss applied). False if the trajectory block is singular.
@@ -240,6 +267,9 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   RotationVectorQuaternionManifold extrinsic_manifold;
   ceres::HuberLoss camera_rotation_loss(options.camera_huber_sigmas);
   ceres::HuberLoss camera_position_loss(options.camera_huber_sigmas);
+  // A whole-pose block has 6 whitened components: 1.25 x the threshold of the 3-component blocks
+  // cuts the same tail of its chi-square (3 sigmas: 2.9 % of inliers for 3 and for 6 components).
+  ceres::HuberLoss camera_pose_loss(1.25 * options.camera_huber_sigmas);
   ceres::HuberLoss ego_velocity_loss(options.ego_velocity_huber_sigmas);
 
   for (std::size_t i = 0; i < num_knots; ++i) {
@@ -277,14 +307,29 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
       q_blocks.push_back(rotation_knots[seg.index + j].data());
       p_blocks.push_back(position_knots[seg.index + j].data());
     }
-    ceres::CostFunction* rotation_cost = CameraRotationResidual::Create(
-        pose.q_world_body.normalized().toRotationMatrix(), seg.u, inv_dt, rotation_sigma);
-    ceres::CostFunction* position_cost =
-        CameraPositionResidual::Create(pose.p_world_body, seg.u, inv_dt, position_sigma);
-    problem.AddResidualBlock(rotation_cost, &camera_rotation_loss, q_blocks);
-    problem.AddResidualBlock(position_cost, &camera_position_loss, p_blocks);
-    camera_blocks.push_back({rotation_cost, q_blocks, rotation_sigma, true});
-    camera_blocks.push_back({position_cost, p_blocks, position_sigma, false});
+    const Eigen::Matrix3d R_wc_meas = pose.q_world_body.normalized().toRotationMatrix();
+    const std::optional<Eigen::Matrix<double, 6, 6>> sqrt_information =
+        pose.covariance ? PoseSqrtInformation(*pose.covariance, options) : std::nullopt;
+    if (sqrt_information) {
+      std::vector<double*> blocks = q_blocks;
+      blocks.insert(blocks.end(), p_blocks.begin(), p_blocks.end());
+      ceres::CostFunction* pose_cost = CameraPoseResidual::Create(R_wc_meas, pose.p_world_body,
+                                                                  seg.u, inv_dt, *sqrt_information);
+      problem.AddResidualBlock(pose_cost, &camera_pose_loss, blocks);
+      camera_blocks.push_back(
+          {pose_cost, blocks, CameraBlock::Kind::kPose, 1.0, sqrt_information->inverse()});
+    } else {
+      ceres::CostFunction* rotation_cost =
+          CameraRotationResidual::Create(R_wc_meas, seg.u, inv_dt, rotation_sigma);
+      ceres::CostFunction* position_cost =
+          CameraPositionResidual::Create(pose.p_world_body, seg.u, inv_dt, position_sigma);
+      problem.AddResidualBlock(rotation_cost, &camera_rotation_loss, q_blocks);
+      problem.AddResidualBlock(position_cost, &camera_position_loss, p_blocks);
+      camera_blocks.push_back({rotation_cost, q_blocks, CameraBlock::Kind::kRotation,
+                               rotation_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
+      camera_blocks.push_back({position_cost, p_blocks, CameraBlock::Kind::kPosition,
+                               position_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
+    }
     ++result.counts.camera_poses_used;
   }
   // Camera gaps: the same weak acceleration prior as the pre-fit, on the same segments.
@@ -463,15 +508,25 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     double rotation_sq = 0.0, position_sq = 0.0;
     std::size_t rotation_n = 0, position_n = 0;
     for (const CameraBlock& block : camera_blocks) {
-      std::array<double, 3> r{};
+      Eigen::Matrix<double, 6, 1> r = Eigen::Matrix<double, 6, 1>::Zero();
       if (!block.cost->Evaluate(block.parameters.data(), r.data(), nullptr)) continue;
-      const double sq = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * block.sigma * block.sigma;
-      if (block.rotation) {
-        rotation_sq += sq;
-        ++rotation_n;
-      } else {
-        position_sq += sq;
-        ++position_n;
+      switch (block.kind) {
+        case CameraBlock::Kind::kRotation:
+          rotation_sq += r.head<3>().squaredNorm() * block.sigma * block.sigma;
+          ++rotation_n;
+          break;
+        case CameraBlock::Kind::kPosition:
+          position_sq += r.head<3>().squaredNorm() * block.sigma * block.sigma;
+          ++position_n;
+          break;
+        case CameraBlock::Kind::kPose: {
+          const Eigen::Matrix<double, 6, 1> e = block.unwhiten * r;
+          rotation_sq += e.head<3>().squaredNorm();
+          position_sq += e.tail<3>().squaredNorm();
+          ++rotation_n;
+          ++position_n;
+          break;
+        }
       }
     }
     if (rotation_n > 0) {

@@ -1,5 +1,6 @@
 #include "radcal/sim/camera_simulator.hpp"
 
+#include <Eigen/LU>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -61,9 +62,14 @@ class CheckerboardTracker {
                   Eigen::Vector3d(x1, y1, 0.0), Eigen::Vector3d(x0, y1, 0.0)};
   }
 
-  /// T_board_c in told units, or nothing if the board is not fully visible or PnP fails.
-  std::optional<geometry::SE3<double>> Track(const geometry::SE3<double>& T_c_board,
-                                             Random& rng) const {
+  struct TrackedPose {
+    geometry::SE3<double> T_board_c;
+    Eigen::Matrix<double, 6, 6> covariance;  // StampedPose convention, world = board
+  };
+
+  /// T_board_c in told units with its covariance, or nothing if the board is not fully visible or
+  /// PnP fails.
+  std::optional<TrackedPose> Track(const geometry::SE3<double>& T_c_board, Random& rng) const {
     for (const Eigen::Vector3d& corner : outline_m_) {
       if (!InsideImage(T_c_board * corner)) return std::nullopt;
     }
@@ -92,10 +98,42 @@ class CheckerboardTracker {
       T_c_board_est.t[r] = tvec.at<double>(r);
     }
     if (!T_c_board_est.R.allFinite() || !T_c_board_est.t.allFinite()) return std::nullopt;
-    return T_c_board_est.Inverse();
+    const std::optional<Eigen::Matrix<double, 6, 6>> covariance =
+        PoseCovariance(rvec, tvec, T_c_board_est);
+    if (!covariance) return std::nullopt;
+    return TrackedPose{T_c_board_est.Inverse(), *covariance};
   }
 
  private:
+  // First-order covariance of the PnP pose from the corner noise: sigma^2 (J^T J)^-1 over
+  // (rvec, tvec) of T_c_board, carried to T_board_c in the StampedPose convention. With
+  // T_c_board = (R, t) perturbed as R <- Exp(d_phi) R (d_phi = J_l(rvec) d_rvec), t <- t + d_t:
+  //   d_theta_board = -R^T d_phi,   d_p_board = -R^T [t]x d_phi - R^T d_t.
+  std::optional<Eigen::Matrix<double, 6, 6>> PoseCovariance(
+      const cv::Mat& rvec, const cv::Mat& tvec, const geometry::SE3<double>& T_c_board) const {
+    std::vector<cv::Point2d> projected;
+    cv::Mat jacobian;
+    cv::projectPoints(told_corners_, rvec, tvec, camera_matrix_, cv::Mat(), projected, jacobian);
+    Eigen::MatrixXd J(jacobian.rows, 6);
+    for (int r = 0; r < jacobian.rows; ++r) {
+      for (int c = 0; c < 6; ++c) J(r, c) = jacobian.at<double>(r, c);
+    }
+    const Eigen::Matrix<double, 6, 6> information = J.transpose() * J;
+    Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(information);
+    if (!lu.isInvertible()) return std::nullopt;
+    const double sigma = options_.board.corner_sigma_px;
+    const Eigen::Matrix<double, 6, 6> cov_rvec_tvec = sigma * sigma * lu.inverse();
+    const Eigen::Vector3d rotation_vector(rvec.at<double>(0), rvec.at<double>(1),
+                                          rvec.at<double>(2));
+    const Eigen::Matrix3d Rt = T_c_board.R.transpose();
+    Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
+    G.block<3, 3>(0, 0) = -Rt * geometry::LeftJacobianSO3<double>(rotation_vector);
+    G.block<3, 3>(3, 0) = -Rt * geometry::Hat<double>(T_c_board.t) *
+                          geometry::LeftJacobianSO3<double>(rotation_vector);
+    G.block<3, 3>(3, 3) = -Rt;
+    return G * cov_rvec_tvec * G.transpose();
+  }
+
   Eigen::Vector2d Project(const Eigen::Vector3d& p_c) const {
     const PinholeIntrinsics& k = options_.intrinsics;
     return {k.fx_px * p_c.x() / p_c.z() + k.cx_px, k.fy_px * p_c.y() / p_c.z() + k.cy_px};
@@ -188,10 +226,11 @@ SimulatedCamera SimulateCamera(const CameraSimulatorOptions& options, const Sens
     const Timestamp stamp = rig.start() + DurationFromSeconds(t_s);
     const geometry::SE3<double> T_sc = rig.CameraState(stamp).T_sx;
     if (pnp) {
-      const std::optional<geometry::SE3<double>> T_wc =
-          tracker->Track((out.T_ws * T_sc).Inverse(), rng);
-      if (T_wc) {
-        out.poses.push_back(ToStampedPose(stamp, *T_wc));
+      const auto tracked = tracker->Track((out.T_ws * T_sc).Inverse(), rng);
+      if (tracked) {
+        StampedPose pose = ToStampedPose(stamp, tracked->T_board_c);
+        pose.covariance = tracked->covariance;
+        out.poses.push_back(pose);
       } else {
         ++out.frames_without_pose;
       }

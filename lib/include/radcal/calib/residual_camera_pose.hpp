@@ -74,6 +74,44 @@ struct CameraPositionResidual {
   }
 };
 
+/// A pose that carries its own covariance (StampedPose::covariance: fiducial PnP, visual
+/// odometry) is compared as a whole, because PnP errors of rotation and position are strongly
+/// correlated (a tilt of the board looks like a shift):
+///   r = L^T [Log(R_wc(t) R_meas^T); p_wc(t) - p_meas],   L L^T = covariance^-1,
+/// the rotation error taken as a left perturbation in the world frame, as the covariance is.
+struct CameraPoseResidual {
+  Eigen::Matrix3d R_wc_meas;
+  Eigen::Vector3d p_wc_meas;
+  double u = 0.0;
+  double inv_dt_s = 0.0;
+  Eigen::Matrix<double, 6, 6> sqrt_information;  // L^T
+
+  /// q0..q3, p0..p3: the segment's rotation and position control points.
+  template <typename T>
+  bool operator()(const T* q0, const T* q1, const T* q2, const T* q3, const T* p0, const T* p1,
+                  const T* p2, const T* p3, T* residuals) const {
+    const T* q[4] = {q0, q1, q2, q3};
+    const T* p[4] = {p0, p1, p2, p3};
+    spline::So3Kinematics<T> kin;
+    CameraSplineHelper::EvaluateSo3Segment<0, T>(q, T(u), inv_dt_s, true, &kin);
+    geometry::Vector3<T> position;
+    CameraSplineHelper::EvaluateVectorSegment<0, 3, T>(p, T(u), inv_dt_s, &position);
+    Eigen::Matrix<T, 6, 1> e;
+    e.template head<3>() = geometry::LogSO3<T>(kin.R_wb * R_wc_meas.cast<T>().transpose());
+    e.template tail<3>() = position - p_wc_meas.cast<T>();
+    const Eigen::Matrix<T, 6, 1> r = sqrt_information.cast<T>() * e;
+    for (int i = 0; i < 6; ++i) residuals[i] = r[i];
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Matrix3d& R_wc_meas,
+                                     const Eigen::Vector3d& p_wc_meas, double u, double inv_dt_s,
+                                     const Eigen::Matrix<double, 6, 6>& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<CameraPoseResidual, 6, 4, 4, 4, 4, 3, 3, 3, 3>(
+        new CameraPoseResidual{R_wc_meas, p_wc_meas, u, inv_dt_s, sqrt_information});
+  }
+};
+
 struct SplineAccelerationPrior {
   double inv_dt_s = 0.0;
   double inv_sigma_angular = 1.0;  // 1 / (rad/s^2)
