@@ -29,3 +29,7 @@ add_executable(radcal_calibration_accuracy_bench calibration_accuracy_bench.cpp)
 target_link_libraries(radcal_calibration_accuracy_bench PRIVATE radcal_calib radcal_radar radcal_sim
                                                                 Threads::Threads
                                                                 radcal_compile_options)
+
+add_executable(radcal_render_bench render_bench.cpp)
+target_link_libraries(radcal_render_bench PRIVATE radcal_render benchmark::benchmark_main
+                                                  radcal_compile_options)

@@ -10,6 +10,8 @@ add_subdirectory(radar)
 add_subdirectory(rosbag)
 add_subdirectory(replay)
 add_subdirectory(calib)
+add_subdirectory(camera)
+add_subdirectory(render)
 add_subdirectory(camera_capture)
 add_subdirectory(cli)
 
