@@ -99,9 +99,9 @@ TEST(CalibrationPipelineTest, VehicleIsDegenerateWithoutPriorAndConvergesWithOne
 
   CalibrationOptions options = Options(true);
   ExtrinsicPrior prior;
-  prior.T_cr = geometry::SE3<double>(
+  prior.T_cr = geometry::SE3<double>{
       geometry::ExpSO3<double>(Eigen::Vector3d(0.0, 5.0 * kDeg, 0.0)) * scenario.truth.T_cr.R,
-      scenario.truth.T_cr.t + Eigen::Vector3d(0.03, -0.02, 0.05));
+      scenario.truth.T_cr.t + Eigen::Vector3d(0.03, -0.02, 0.05)};
   options.batch.prior = prior;
   const CalibrationReport with = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
   ASSERT_EQ(with.result.status, CalibrationStatus::kOk) << with.result.message;

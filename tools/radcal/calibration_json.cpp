@@ -105,7 +105,7 @@ json StddevJson(const calib::CalibrationResult& r) {
 
 json ClosedFormJson(const calib::ClosedFormResult& cf) {
   return {{"status", calib::ToString(cf.status)},
-          {"T_cam_radar", ExtrinsicJson(geometry::SE3<double>(cf.R_cr, cf.t_cr_m))},
+          {"T_cam_radar", ExtrinsicJson(geometry::SE3<double>{cf.R_cr, cf.t_cr_m})},
           {"time_offset_s", cf.time_offset_s},
           {"scale", cf.scale},
           {"time_offset_at_window_edge", cf.time_offset_at_window_edge},

@@ -390,12 +390,13 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
       model.cauchy_sigmas = options.doppler_cauchy_sigmas;
       for (std::size_t i = 0; i < frame.points.size(); ++i) {
         const RadarPoint& p = frame.points[i];
-        const Eigen::Vector3d xyz(p.x_m, p.y_m, p.z_m);
+        const Eigen::Vector3d xyz(static_cast<double>(p.x_m), static_cast<double>(p.y_m),
+                                  static_cast<double>(p.z_m));
         const double range = xyz.norm();
         if (options.doppler_use_inliers_only && estimate.inlier_mask[i] == 0) continue;
         if (!xyz.allFinite() || !std::isfinite(p.doppler_mps) || range < 1e-3) continue;
         model.directions.push_back(xyz / range);
-        model.doppler_mps.push_back(p.doppler_mps);
+        model.doppler_mps.push_back(static_cast<double>(p.doppler_mps));
       }
       used = model.size();
       if (used >= 4) cost = DopplerResidual::Create(std::move(model), frame.stamp, span);

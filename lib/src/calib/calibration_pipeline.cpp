@@ -35,7 +35,7 @@ std::vector<ClosedFormRadarSample> RadarVelocities(const std::vector<RadarFrame>
 
 CalibrationParameters ParametersOf(const ClosedFormResult& closed_form) {
   CalibrationParameters parameters;
-  parameters.T_cr = geometry::SE3<double>(closed_form.R_cr, closed_form.t_cr_m);
+  parameters.T_cr = geometry::SE3<double>{closed_form.R_cr, closed_form.t_cr_m};
   parameters.time_offset_s = closed_form.time_offset_s;
   parameters.scale = closed_form.scale;
   return parameters;

@@ -344,10 +344,10 @@ void EgoVelocityEstimator::Gate(const RadarFrame& frame, bool planar) {
   const double sigma_el = planar ? 0.0 : options_.elevation_sigma_rad;
   for (std::size_t k = 0; k < frame.points.size(); ++k) {
     const RadarPoint& p = frame.points[k];
-    const double x = p.x_m;
-    const double y = p.y_m;
-    const double z = p.z_m;
-    const double doppler = p.doppler_mps;
+    const double x = static_cast<double>(p.x_m);
+    const double y = static_cast<double>(p.y_m);
+    const double z = static_cast<double>(p.z_m);
+    const double doppler = static_cast<double>(p.doppler_mps);
     if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z) && std::isfinite(doppler))) {
       continue;
     }
