@@ -33,3 +33,8 @@ target_link_libraries(radcal_calibration_accuracy_bench PRIVATE radcal_calib rad
 add_executable(radcal_render_bench render_bench.cpp)
 target_link_libraries(radcal_render_bench PRIVATE radcal_render benchmark::benchmark_main
                                                   radcal_compile_options)
+
+add_executable(radcal_fiducial_bench fiducial_bench.cpp)
+target_link_libraries(radcal_fiducial_bench PRIVATE radcal_fiducial radcal_render
+                                                    benchmark::benchmark_main
+                                                    radcal_compile_options)
