@@ -34,6 +34,10 @@ add_executable(radcal_render_bench render_bench.cpp)
 target_link_libraries(radcal_render_bench PRIVATE radcal_render benchmark::benchmark_main
                                                   radcal_compile_options)
 
+add_executable(radcal_vo_bench vo_bench.cpp)
+target_link_libraries(radcal_vo_bench PRIVATE radcal_vo radcal_render radcal_sim
+                                              benchmark::benchmark_main radcal_compile_options)
+
 add_executable(radcal_fiducial_bench fiducial_bench.cpp)
 target_link_libraries(radcal_fiducial_bench PRIVATE radcal_fiducial radcal_render
                                                     benchmark::benchmark_main

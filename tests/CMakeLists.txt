@@ -13,6 +13,7 @@ add_subdirectory(calib)
 add_subdirectory(camera)
 add_subdirectory(render)
 add_subdirectory(fiducial)
+add_subdirectory(vo)
 add_subdirectory(camera_capture)
 add_subdirectory(cli)
 
