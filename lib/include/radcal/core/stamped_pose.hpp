@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <optional>
 
 #include "radcal/core/time.hpp"
@@ -19,6 +20,10 @@ struct StampedPose {
   /// rotation error as a left perturbation in the world frame, R_wb = Exp(d_theta) R_wb_true
   /// [rad], then the position error p_wb - p_wb_true in the world frame [pose units].
   std::optional<Eigen::Matrix<double, 6, 6>> covariance;
+  /// Poses of different segments have unrelated world frames and scales: monocular visual
+  /// odometry starts a new segment at every re-initialisation. Sources with one consistent frame
+  /// (fiducials, SLAM with loop closure, GNSS/INS) keep everything in segment 0.
+  std::uint32_t segment = 0;
 };
 
 }  // namespace radcal
