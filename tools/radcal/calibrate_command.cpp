@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "radar_log_options.hpp"
 #include "radcal/calib/calibration_pipeline.hpp"
+#include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/io/atomic_file.hpp"
 #include "radcal/io/tum_poses.hpp"
@@ -114,7 +115,8 @@ void PrintComparison(const calib::CalibrationParameters& p, const ExtrinsicFile&
   const double rotation_error_deg =
       kRadToDeg * geometry::LogSO3<double>(p.T_cr.R * reference.T_cr.R.transpose()).norm();
   const Eigen::Vector3d dt = p.T_cr.t - reference.T_cr.t;
-  const Eigen::Vector4d q = calib::CalibrationParameters{reference.T_cr, 0.0, 1.0}.QuaternionWxyz();
+  const Eigen::Vector4d q =
+      geometry::ToWxyz<double>(geometry::QuaternionFromRotationMatrix<double>(reference.T_cr.R));
   std::printf("reference\n");
   std::printf("  T_cam_radar q_wxyz      [%.6f, %.6f, %.6f, %.6f]\n", q[0], q[1], q[2], q[3]);
   std::printf("  translation             [%.4f, %.4f, %.4f] m\n", reference.T_cr.t.x(),
