@@ -12,7 +12,7 @@ namespace radcal::sim {
 namespace {
 
 Eigen::Vector3d PointVector(const RadarPoint& p) {
-  return Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+  return Eigen::Vector3f(p.x_m, p.y_m, p.z_m).cast<double>();
 }
 
 ScenarioOptions NoiselessOptions(TrajectoryProfile profile, std::uint64_t seed) {

@@ -131,7 +131,7 @@ TEST(ScenarioTest, DopplerAgreesWithCameraMotionThroughTauScaleAndTcr) {
     for (std::size_t i = 0; i < frame.points.size(); ++i) {
       if (scenario.radar_truth[k].labels[i] != PointLabel::kStatic) continue;
       const RadarPoint& p = frame.points[i];
-      const Eigen::Vector3d u = Eigen::Vector3d(p.x_m, p.y_m, p.z_m).normalized();
+      const Eigen::Vector3d u = Eigen::Vector3f(p.x_m, p.y_m, p.z_m).cast<double>().normalized();
       EXPECT_LT(std::abs(static_cast<double>(p.doppler_mps) + u.dot(v_r)), 1e-4)
           << "frame " << k << " point " << i;
       ++checked;

@@ -169,13 +169,14 @@ TEST(UartFrameDecoderCapture, PeopleCounting3d) {
   // 0.00025 m, 0.04}, raw {el -22, az 21, doppler -249, range 6828, snr 269}.
   ASSERT_FALSE(decoded.frames[0].frame.points.empty());
   const RadarPoint& p = decoded.frames[0].frame.points[0];
-  const double x = p.x_m, y = p.y_m, z = p.z_m;
+  const double x = static_cast<double>(p.x_m), y = static_cast<double>(p.y_m),
+               z = static_cast<double>(p.z_m);
   const double range_m = std::sqrt(x * x + y * y + z * z);
   EXPECT_NEAR(range_m, 6828 * 0.00025, 1e-5);  // float trig: ~1e-7 relative
   EXPECT_NEAR(std::atan2(x, y), 0.21, 1e-5);
   EXPECT_NEAR(std::asin(z / range_m), -0.22, 1e-5);
-  EXPECT_NEAR(double{p.doppler_mps}, -249 * 0.00028, 1e-6);
-  EXPECT_NEAR(double{p.snr_db}, 269 * 0.04, 1e-5);
+  EXPECT_NEAR(static_cast<double>(p.doppler_mps), -249 * 0.00028, 1e-6);
+  EXPECT_NEAR(static_cast<double>(p.snr_db), 269 * 0.04, 1e-5);
 
   std::size_t with_targets = 0;
   for (const UartFrame& frame : decoded.frames) {
