@@ -15,6 +15,7 @@ add_subdirectory(render)
 add_subdirectory(fiducial)
 add_subdirectory(vo)
 add_subdirectory(camera_capture)
+add_subdirectory(lcm_pose)
 add_subdirectory(cli)
 
 # CI fails on unformatted code: the format check is part of the test suite.

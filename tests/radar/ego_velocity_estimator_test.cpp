@@ -390,7 +390,7 @@ TEST(EgoVelocityEstimatorTest, UnwrapsWithoutPrior) {
   RadarFrame frame = StaticFrame(rng, 50, v_r, 0.05);
   AddOutliers(rng, 8, &frame);
   for (RadarPoint& p : frame.points) {
-    p.doppler_mps = static_cast<float>(sim::WrapDoppler(p.doppler_mps, 2.0));
+    p.doppler_mps = static_cast<float>(sim::WrapDoppler(static_cast<double>(p.doppler_mps), 2.0));
   }
   const EgoVelocityResult result = estimator.Estimate(frame);
   ASSERT_EQ(result.status, EgoVelocityStatus::kOk);
