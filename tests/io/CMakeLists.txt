@@ -18,7 +18,13 @@ file(WRITE ${seed_dir}/poses.tum
   "1700000000.033333333 1.5 -2 0.25 0.5 0.5 0.5 0.5\n"
   "\n"
   "1700000000.066666667\t-1\t0\t0\t0\t0.70710678118654752\t0\t0.70710678118654752\n")
+file(WRITE ${seed_dir}/poses_segments.tum
+  "# segment 0\n"
+  "1700000000.000000000 1 2 3 0 0 0 1\n"
+  "# segment 1\n"
+  "1700000000.033333333 0 0 0 0 0 0 1\n"
+  "1700000000.066666667 0.5 0 0 0 0 0 1\n")
 radcal_add_fuzzer(text_formats
   SOURCES text_format_fuzz.cpp
   LIBS radcal_io
-  SEEDS ${seed_dir}/radar.csv ${seed_dir}/poses.tum)
+  SEEDS ${seed_dir}/radar.csv ${seed_dir}/poses.tum ${seed_dir}/poses_segments.tum)

@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t i = 0; i < poses->size(); ++i) {
         const radcal::StampedPose& a = (*poses)[i];
         const radcal::StampedPose& b = (*reread)[i];
-        if (a.stamp != b.stamp || a.p_world_body != b.p_world_body ||
+        if (a.stamp != b.stamp || a.segment != b.segment || a.p_world_body != b.p_world_body ||
             a.q_world_body.coeffs() != b.q_world_body.coeffs()) {
           std::abort();
         }

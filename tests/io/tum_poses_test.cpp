@@ -72,11 +72,14 @@ TEST(TumPoses, WriteThenReadIsBitExact) {
 }
 
 TEST(TumPoses, WritesTumOrderWithNineFractionalDigits) {
-  StampedPose pose;
+  // Built in place: copying a StampedPose whose optional covariance is empty makes GCC 12 warn
+  // (maybe-uninitialized, a false positive on std::optional<Eigen::Matrix>) under the sanitizers.
+  std::vector<StampedPose> poses(1);
+  StampedPose& pose = poses[0];
   pose.stamp = Timestamp(1'700'000'000'123'456'789);
   pose.p_world_body = Eigen::Vector3d(1.5, -2, 0.1);
   pose.q_world_body = Eigen::Quaterniond(0, 1, 0, 0);  // (w, x, y, z): 180 deg about x
-  const Result<std::string> text = FormatTumPoses(std::vector<StampedPose>{pose});
+  const Result<std::string> text = FormatTumPoses(poses);
   ASSERT_TRUE(text.ok());
   EXPECT_EQ(*text, "1700000000.123456789 1.5 -2 0.1 1 0 0 0\n");
 }
@@ -160,6 +163,123 @@ TEST(TumPoses, RejectsMalformedInputWithLineAndExpectedVersusFound) {
     EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
     EXPECT_EQ(read.error().message, c.message) << c.name;
   }
+}
+
+// Poses in three segments, in the order visual odometry produces them (0, then 1 and 2 after
+// re-initialisations), with one segment that reappears after another, which the format allows.
+std::vector<StampedPose> SegmentedTrajectory() {
+  std::vector<StampedPose> poses = RandomTrajectory(9);
+  const std::uint32_t segments[] = {0, 0, 1, 1, 1, 4294967295u, 7, 7, 1};
+  for (std::size_t i = 0; i < poses.size(); ++i) poses[i].segment = segments[i];
+  return poses;
+}
+
+TEST(TumPoses, SegmentMarkersPrecedeTheFirstPoseOfEverySegmentAndReadBack) {
+  const std::vector<StampedPose> poses = SegmentedTrajectory();
+  const Result<std::string> text = FormatTumPoses(poses);
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  // One marker per run of equal ids, each directly before the run's first pose.
+  std::vector<std::string> markers;
+  std::vector<std::size_t> poses_after_marker;
+  std::istringstream lines(*text);
+  std::size_t pose_lines = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("#")) {
+      markers.push_back(line);
+      poses_after_marker.push_back(pose_lines);
+    } else {
+      ++pose_lines;
+    }
+  }
+  EXPECT_EQ(markers, (std::vector<std::string>{"# segment 0", "# segment 1", "# segment 4294967295",
+                                               "# segment 7", "# segment 1"}));
+  EXPECT_EQ(poses_after_marker, (std::vector<std::size_t>{0, 2, 5, 6, 8}));
+  EXPECT_EQ(pose_lines, poses.size());
+
+  const Result<std::vector<StampedPose>> read = ReadText(*text);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ((*read)[i].segment, poses[i].segment);
+    EXPECT_EQ((*read)[i].stamp, poses[i].stamp);
+    EXPECT_EQ((*read)[i].p_world_body, poses[i].p_world_body);
+    EXPECT_EQ((*read)[i].q_world_body.coeffs(), poses[i].q_world_body.coeffs());
+  }
+}
+
+TEST(TumPoses, ASingleSegmentZeroIsWrittenWithoutMarkers) {
+  std::vector<StampedPose> poses(2);
+  poses[0].stamp = Timestamp(1'000'000'000);
+  poses[1].stamp = Timestamp(2'000'000'000);
+  const Result<std::string> text = FormatTumPoses(poses);
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(*text, "1.000000000 0 0 0 0 0 0 1\n2.000000000 0 0 0 0 0 0 1\n");
+  // A trajectory that starts in segment 0 and then changes does mark its first segment, so a
+  // reader never has to guess where segment 0 ended.
+  poses[1].segment = 3;
+  EXPECT_EQ(FormatTumPoses(poses).value(),
+            "# segment 0\n1.000000000 0 0 0 0 0 0 1\n# segment 3\n2.000000000 0 0 0 0 0 0 1\n");
+}
+
+TEST(TumPoses, ReaderTakesTheLastMarkerAndIgnoresOtherComments) {
+  const Result<std::vector<StampedPose>> read = ReadText(
+      "1 0 0 0 0 0 0 1\n"
+      "# segment 5\n"
+      "#segment 6\n"
+      "# segments follow\n"
+      "# a segment is a scale\n"
+      "2 0 0 0 0 0 0 1\n"
+      "  #\tsegment   2  \r\n"
+      "3 0 0 0 0 0 0 1\n"
+      "4 0 0 0 0 0 0 1\n");
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), 4u);
+  EXPECT_EQ((*read)[0].segment, 0u);  // before any marker
+  EXPECT_EQ((*read)[1].segment, 6u);  // the later of two markers
+  EXPECT_EQ((*read)[2].segment, 2u);  // blanks, tabs and CR around the words
+  EXPECT_EQ((*read)[3].segment, 2u);  // a marker holds until the next one
+}
+
+TEST(TumPoses, RejectsMalformedSegmentMarkersWithTheLine) {
+  const std::string kGood = "1.0 0 0 0 0 0 0 1\n";
+  const MalformedCase cases[] = {
+      {"no id", kGood + "# segment\n",
+       "poses.txt:2: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment'"},
+      {"word id", "# segment one\n" + kGood,
+       "poses.txt:1: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment one'"},
+      {"two ids", "# segment 1 2\n" + kGood,
+       "poses.txt:1: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment 1 2'"},
+      {"negative", kGood + "# segment -1\n",
+       "poses.txt:2: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment -1'"},
+      {"too large", kGood + "  # segment 4294967296\n",
+       "poses.txt:2: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment 4294967296'"},
+      {"fraction", kGood + "# segment 1.5\n",
+       "poses.txt:2: expected a segment marker '# segment <id>' with one id below 2^32, found "
+       "'# segment 1.5'"},
+  };
+  for (const MalformedCase& c : cases) {
+    const Result<std::vector<StampedPose>> read = ReadText(c.text);
+    ASSERT_FALSE(read.ok()) << c.name;
+    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
+    EXPECT_EQ(read.error().message, c.message) << c.name;
+  }
+}
+
+TEST(TumPoses, SegmentsSurviveAFileRoundTrip) {
+  TempFolder folder;
+  const auto path = folder.path() / "poses.tum";
+  const std::vector<StampedPose> poses = SegmentedTrajectory();
+  ASSERT_TRUE(WriteTumPoses(path, poses).ok());
+  const Result<std::vector<StampedPose>> read = ReadTumPoses(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) EXPECT_EQ((*read)[i].segment, poses[i].segment);
 }
 
 TEST(TumPoses, CompleteLastLineWithoutNewlineIsRead) {

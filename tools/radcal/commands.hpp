@@ -24,5 +24,6 @@ int RunDecode(const Arguments& args);
 int RunEgoVelocity(const Arguments& args);
 int RunRecordCan(const Arguments& args);
 int RunCalibrate(const Arguments& args);
+int RunCameraPoses(const Arguments& args);
 
 }  // namespace radcal::cli

@@ -20,6 +20,10 @@ constexpr std::array kCommands = {
                  radcal::cli::RunDecode},
     CommandEntry{"ego-velocity", "estimate the radar ego-velocity of every frame of a radar log",
                  radcal::cli::RunEgoVelocity},
+    CommandEntry{
+        "camera-poses",
+        "compute camera poses (visual odometry, chessboard, AprilTag) from recorded frames",
+        radcal::cli::RunCameraPoses},
     CommandEntry{"calibrate",
                  "estimate the radar-to-camera extrinsic, time offset and scale from recorded data",
                  radcal::cli::RunCalibrate},

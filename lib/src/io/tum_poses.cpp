@@ -1,7 +1,11 @@
 #include "radcal/io/tum_poses.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "radcal/io/atomic_file.hpp"
@@ -33,6 +37,27 @@ bool IsCommentOrBlank(std::string_view line) {
   return true;
 }
 
+constexpr std::string_view kSegmentWord = "segment";
+
+/// For a comment line: nullopt if it is not a segment marker (its first word after '#' is not
+/// exactly `segment`), else the marker's id or the parse error of a malformed one.
+std::optional<Result<std::uint32_t>> ParseSegmentMarker(std::string_view line,
+                                                        std::vector<std::string_view>* fields) {
+  const std::size_t hash = line.find('#');
+  internal::SplitOnBlanks(line.substr(hash + 1), fields);
+  if (fields->empty() || (*fields)[0] != kSegmentWord) return std::nullopt;
+  const auto malformed = [&] {
+    return Error{ErrorCode::kParseError,
+                 "expected a segment marker '# segment <id>' with one id "
+                 "below 2^32, found " +
+                     internal::Quote(line.substr(hash))};
+  };
+  if (fields->size() != 2) return malformed();
+  Result<std::uint32_t> id = internal::ParseUint32((*fields)[1], "the segment id");
+  if (!id.ok()) return malformed();
+  return id;
+}
+
 }  // namespace
 
 Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view source_name) {
@@ -43,12 +68,20 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
   internal::LineReader reader(in);
   std::string_view line;
   std::size_t previous_line = 0;
+  std::uint32_t segment = 0;  // of the last marker; 0 before the first
   while (reader.Next(&line)) {
     const std::size_t line_number = reader.line_number();
     const auto fail = [&](std::string_view message) {
       return internal::ParseErrorAt(source_name, line_number, message);
     };
-    if (IsCommentOrBlank(line)) continue;
+    if (IsCommentOrBlank(line)) {
+      std::optional<Result<std::uint32_t>> marker = ParseSegmentMarker(line, &fields);
+      if (marker) {
+        if (!marker->ok()) return fail(marker->error().message);
+        segment = **marker;
+      }
+      continue;
+    }
     internal::SplitOnBlanks(line, &fields);
     if (fields.size() != kTumFieldCount) {
       return fail("expected 8 fields (timestamp tx ty tz qx qy qz qw), found " +
@@ -64,6 +97,7 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
     }
     StampedPose pose;
     pose.stamp = *stamp;
+    pose.segment = segment;
     pose.p_world_body = Eigen::Vector3d(values[0], values[1], values[2]);
     // Eigen's constructor takes (w, x, y, z); the file has x y z w.
     pose.q_world_body = Eigen::Quaterniond(values[6], values[3], values[4], values[5]);
@@ -99,6 +133,9 @@ Result<std::vector<StampedPose>> ReadTumPoses(const std::filesystem::path& path)
 Result<std::string> FormatTumPoses(std::span<const StampedPose> poses) {
   std::string out;
   out.reserve(poses.size() * 120);
+  // Markers only when they carry information: a single segment 0 keeps today's plain TUM bytes.
+  const bool mark_segments = std::any_of(poses.begin(), poses.end(),
+                                         [](const StampedPose& pose) { return pose.segment != 0; });
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const StampedPose& pose = poses[i];
     const auto fail = [&](std::string_view message) {
@@ -115,6 +152,13 @@ Result<std::string> FormatTumPoses(std::span<const StampedPose> poses) {
     if (i > 0 && pose.stamp <= poses[i - 1].stamp) {
       return fail("timestamp " + FormatDecimalSeconds(pose.stamp) + " is not after " +
                   FormatDecimalSeconds(poses[i - 1].stamp));
+    }
+    if (mark_segments && (i == 0 || pose.segment != poses[i - 1].segment)) {
+      out += "# ";
+      out += kSegmentWord;
+      out += ' ';
+      out += std::to_string(pose.segment);
+      out += '\n';
     }
     AppendDecimalSeconds(out, pose.stamp);
     for (const double value : {pose.p_world_body.x(), pose.p_world_body.y(), pose.p_world_body.z(),

@@ -19,6 +19,18 @@
 //
 // The writer formats the timestamp with 9 fractional digits and every double with the shortest
 // text that reads back to the same bits (std::to_chars), so write -> read is bit-exact.
+//
+// Scale segments (StampedPose::segment). Monocular odometry restarts its world and scale at every
+// re-initialisation, and a calibration must never fit one scale across two of them, so the segment
+// has to survive the file. TUM has no field for it; radcal keeps it in a comment line
+//   # segment <id>
+// before the first pose of every segment, which every other TUM tool skips like any comment, so
+// the file stays standard. The writer emits markers only when some pose has a segment other than
+// 0; a trajectory that lies entirely in segment 0 is written exactly as without segments. The
+// reader gives every pose the id of the last marker above it (0 before the first). A comment whose
+// first word is `segment` is a marker and must be exactly that word and one decimal id below 2^32;
+// anything else (`# segment`, `# segment one`, `# segment 1 2`) is an error naming the line,
+// because a misread marker would silently merge two scales. Other comments are ignored as before.
 #pragma once
 
 #include <filesystem>
@@ -39,9 +51,10 @@ Result<std::vector<StampedPose>> ReadTumPoses(const std::filesystem::path& path)
 /// Reads TUM text from a stream; `source_name` names it in error messages.
 Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view source_name);
 
-/// Formats poses as TUM text, one line each, '\n' terminated. Fails with kInvalidArgument (naming
-/// the pose index) on a non-finite value, a quaternion norm off by more than 1e-3, or timestamps
-/// that do not strictly increase: anything the reader would reject is never written.
+/// Formats poses as TUM text, one line each, '\n' terminated, with a `# segment <id>` line before
+/// each segment's first pose when any segment is not 0 (see above). Fails with kInvalidArgument
+/// (naming the pose index) on a non-finite value, a quaternion norm off by more than 1e-3, or
+/// timestamps that do not strictly increase: anything the reader would reject is never written.
 Result<std::string> FormatTumPoses(std::span<const StampedPose> poses);
 
 /// FormatTumPoses, then WriteFileAtomically.
