@@ -17,6 +17,7 @@ add_subdirectory(vo)
 add_subdirectory(camera_capture)
 add_subdirectory(lcm_pose)
 add_subdirectory(cli)
+add_subdirectory(e2e)
 
 # CI fails on unformatted code: the format check is part of the test suite.
 find_program(CLANG_FORMAT_EXECUTABLE clang-format REQUIRED)

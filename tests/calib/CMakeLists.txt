@@ -9,3 +9,6 @@ radcal_add_test(radcal_calib_batch_test
 # tests of the whole offline pipeline (no initial guess).
 radcal_add_test(radcal_calib_pipeline_test SOURCES calibration_pipeline_test.cpp
   LIBS radcal_calib radcal_radar radcal_sim)
+# scale segments: several camera trajectories with their own scales, one shared extrinsic.
+radcal_add_test(radcal_calib_segments_test SOURCES segmented_calibration_test.cpp
+  LIBS radcal_calib radcal_radar radcal_sim)

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace radcal::calib {
 namespace {
@@ -102,6 +104,39 @@ TEST(IdentifiabilityTest, ThresholdSeparatesAndOptionsAreValidated) {
   options.translation_unit_m = 0.0;
   EXPECT_FALSE(options.IsValid(&error));
   EXPECT_NE(error.find("translation_unit_m"), std::string::npos);
+}
+
+// One scale per camera segment, each normalised by 1 % of its own value: a segment whose scale is
+// known to 0.5 % only is fine, one known to 40 % is named by its id.
+TEST(IdentifiabilityTest, EverySegmentScaleHasItsOwnUnitAndName) {
+  const std::vector<SegmentScale> scales = {{0, 1.0}, {3, 4.0}, {5, 0.25}};
+  Eigen::VectorXd sd(10);
+  sd.head<7>() = WellDetermined(7);
+  sd[7] = 0.002;       // 0.2 % of 1
+  sd[8] = 0.02;        // 0.5 % of 4: 0.5 units
+  sd[9] = 0.4 * 0.25;  // 40 % of 0.25
+  Identifiability id =
+      AnalyzeIdentifiability(DiagonalInformation(sd), scales, IdentifiabilityOptions{});
+  EXPECT_EQ(id.parameter_names,
+            (std::vector<std::string>{"rot_x", "rot_y", "rot_z", "t_x", "t_y", "t_z", "tau",
+                                      "scale_0", "scale_3", "scale_5"}));
+  EXPECT_NEAR(id.weakest_stddev_units, 40.0, 1e-9);
+  EXPECT_NEAR(std::abs(id.weakest_direction[9]), 1.0, 1e-12);
+  EXPECT_FALSE(id.identifiable);
+  EXPECT_EQ(id.description.rfind("the scale of camera segment 5 is weakly excited", 0), 0u)
+      << id.description;
+  sd[9] = 0.001;  // 0.4 %: now the 0.5 ms offset (0.5 units) and segment 3 (0.5 units) tie
+  id = AnalyzeIdentifiability(DiagonalInformation(sd), scales, IdentifiabilityOptions{});
+  EXPECT_TRUE(id.identifiable);
+  EXPECT_NEAR(id.smallest_singular_value, 4.0, 1e-9);
+  // A single scale keeps the historical name, and the (information, scale) form agrees.
+  const Identifiability one =
+      AnalyzeIdentifiability(DiagonalInformation(WellDetermined(8)), {{7, 2.0}}, {});
+  const Identifiability legacy =
+      AnalyzeIdentifiability(DiagonalInformation(WellDetermined(8)), 2.0, {});
+  EXPECT_EQ(one.parameter_names.back(), "scale");
+  EXPECT_EQ(one.smallest_singular_value, legacy.smallest_singular_value);
+  EXPECT_EQ(ScaleParameterNames({}).size(), 0u);
 }
 
 }  // namespace

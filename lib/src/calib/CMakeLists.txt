@@ -16,3 +16,5 @@ target_sources(radcal_calib PRIVATE identifiability.cpp)
 target_link_libraries(radcal_calib PUBLIC radcal_radar)
 # The offline pipeline: ego-velocity -> closed form -> batch.
 target_sources(radcal_calib PRIVATE calibration_pipeline.cpp)
+# Scale segments: the camera poses split by StampedPose::segment.
+target_sources(radcal_calib PRIVATE camera_segment.cpp)

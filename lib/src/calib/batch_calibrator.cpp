@@ -13,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "radcal/calib/batch_rotation_manifold.hpp"
+#include "radcal/calib/camera_segment.hpp"
 #include "radcal/calib/residual_camera_pose.hpp"
 #include "radcal/calib/residual_doppler.hpp"
 #include "radcal/calib/residual_ego_velocity.hpp"
@@ -57,23 +59,14 @@ bool IsRotation(const Eigen::Matrix3d& R) {
          R.determinant() > 0.0;
 }
 
-// An empty string when the poses can carry a spline of the requested spacing and window.
-std::string CheckCameraPoses(const std::vector<StampedPose>& poses,
-                             const BatchCalibrationOptions& options) {
-  if (poses.size() < 8) {
-    return "camera poses: " + std::to_string(poses.size()) + " given, at least 8 needed";
+// An empty string when the segment can carry a spline of the requested spacing and window.
+std::string CheckSegmentLength(const std::vector<StampedPose>& poses, const CameraSegment& run,
+                               const BatchCalibrationOptions& options) {
+  const std::size_t count = run.end - run.begin;
+  if (count < 8) {
+    return "camera poses: " + std::to_string(count) + " given, at least 8 needed";
   }
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    const StampedPose& p = poses[i];
-    if (!p.p_world_body.allFinite() || !p.q_world_body.coeffs().allFinite() ||
-        p.q_world_body.norm() < 1e-6) {
-      return "camera pose " + std::to_string(i) + ": non-finite position or zero quaternion";
-    }
-    if (i > 0 && !(poses[i - 1].stamp < p.stamp)) {
-      return "camera pose " + std::to_string(i) + ": stamps must increase strictly";
-    }
-  }
-  const double span_s = ToSeconds(poses.back().stamp - poses.front().stamp);
+  const double span_s = ToSeconds(poses[run.end - 1].stamp - poses[run.begin].stamp);
   const double needed_s =
       4.0 * ToSeconds(options.knot_spacing) + 2.0 * options.time_offset_window_s;
   if (span_s < needed_s) {
@@ -103,6 +96,25 @@ double Median(std::vector<double> values) {
 struct RadarBlock {
   const ceres::CostFunction* cost = nullptr;
   std::vector<double*> parameters;
+  double* scale = nullptr;  // the scale of the frame's segment
+};
+
+// The unknowns of one scale segment: its spline's control points and its scale, with the fit that
+// started them and the pose noise its residuals estimated.
+struct SegmentProblem {
+  SegmentProblem(CameraSegment segment, spline::PoseSplineFit<4> segment_fit)
+      : run(segment), fit(std::move(segment_fit)) {}
+
+  CameraSegment run;
+  spline::PoseSplineFit<4> fit;
+  std::vector<std::array<double, 4>> rotation_knots;
+  std::vector<std::array<double, 3>> position_knots;
+  /// The scale's start, and its parameter block once the problem is built.
+  double scale_start = 1.0;
+  double* scale = nullptr;
+  double rotation_sigma = 1.0;
+  double position_sigma = 1.0;
+  std::size_t radar_frames = 0;
 };
 
 // A camera residual block and what turns its whitened residual back into errors: a common sigma
@@ -204,15 +216,48 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   if (!options.metric && !(std::isfinite(initial_guess.scale) && initial_guess.scale > 0.0)) {
     return Failed(std::move(result), "initial guess: scale must be finite and > 0");
   }
-  error = CheckCameraPoses(camera_poses, options);
-  if (!error.empty()) return Failed(std::move(result), error);
+  for (const SegmentScale& entry : initial_guess.segment_scales) {
+    if (!options.metric && !(std::isfinite(entry.scale) && entry.scale > 0.0)) {
+      return Failed(std::move(result), "initial guess: scale of segment " +
+                                           std::to_string(entry.segment) +
+                                           " must be finite and > 0");
+    }
+  }
+  if (camera_poses.size() < 8) {
+    return Failed(std::move(result), "camera poses: " + std::to_string(camera_poses.size()) +
+                                         " given, at least 8 needed");
+  }
+  Result<std::vector<CameraSegment>> split = SplitCameraSegments(camera_poses);
+  if (!split.ok()) return Failed(std::move(result), split.error().message);
+  const std::vector<CameraSegment>& runs = *split;
+  result.counts.camera_segments_total = runs.size();
+  // A segment too short for a spline is dropped, not fatal, while another one remains; the only
+  // segment of a single-segment source is checked as the whole input always was.
+  std::vector<CameraSegment> kept_runs;
+  std::string first_dropped;
+  for (const CameraSegment& run : runs) {
+    std::string why = CheckSegmentLength(camera_poses, run, options);
+    if (why.empty()) {
+      kept_runs.push_back(run);
+      continue;
+    }
+    if (runs.size() == 1) return Failed(std::move(result), why);
+    ++result.counts.camera_segments_dropped;
+    result.counts.camera_poses_rejected += run.end - run.begin;
+    if (first_dropped.empty()) first_dropped = "segment " + std::to_string(run.id) + ": " + why;
+  }
+  if (kept_runs.empty()) {
+    return Failed(std::move(result),
+                  "no camera segment is long enough for a spline (" + first_dropped + ")");
+  }
+  result.counts.camera_segments_used = kept_runs.size();
   if (radar_frames.size() < kMinRadarFrames) {
     return Failed(std::move(result), "radar: " + std::to_string(radar_frames.size()) +
                                          " frames given, at least " +
                                          std::to_string(kMinRadarFrames) + " needed");
   }
 
-  // --- Camera spline pre-fit ---------------------------------------------------------------
+  // --- Camera spline pre-fit, one per segment ---------------------------------------------------
   spline::PoseSplineFitOptions fit_options;
   fit_options.dt = options.knot_spacing;
   if (options.camera_rotation_sigma_rad > 0.0) {
@@ -221,130 +266,42 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   if (options.camera_position_sigma > 0.0) {
     fit_options.position_sigma_m = options.camera_position_sigma;
   }
-  Result<spline::PoseSplineFit<4>> fit = spline::FitPoseSpline<4>(camera_poses, fit_options);
-  if (!fit.ok()) {
-    return Failed(std::move(result), "camera spline pre-fit: " + fit.error().message);
-  }
-  const spline::So3Spline<4>& rotation_fit = fit->rotation;
-  const spline::R3Spline<4>& position_fit = fit->position;
-  const std::size_t num_knots = rotation_fit.num_knots();
-  const double rotation_sigma =
-      options.camera_rotation_sigma_rad > 0.0
-          ? options.camera_rotation_sigma_rad
-          : SigmaFromFit(fit->summary.rms_rotation_rad, camera_poses.size(), num_knots,
-                         options.camera_rotation_sigma_floor_rad);
-  const double position_sigma = options.camera_position_sigma > 0.0
-                                    ? options.camera_position_sigma
-                                    : SigmaFromFit(fit->summary.rms_position_m, camera_poses.size(),
-                                                   num_knots, options.camera_position_sigma_floor);
-
-  // --- Parameters ---------------------------------------------------------------------------
-  std::vector<std::array<double, 4>> rotation_knots(num_knots);
-  std::vector<std::array<double, 3>> position_knots(num_knots);
-  for (std::size_t i = 0; i < num_knots; ++i) {
-    const Eigen::Quaterniond q =
-        geometry::QuaternionFromRotationMatrix<double>(rotation_fit.knot(i));
-    std::copy(q.coeffs().data(), q.coeffs().data() + 4, rotation_knots[i].data());
-    const Eigen::Vector3d& p = position_fit.knot(i);
-    std::copy(p.data(), p.data() + 3, position_knots[i].data());
-  }
-  std::array<double, 4> q_cr;
-  {
-    const Eigen::Quaterniond q =
-        geometry::QuaternionFromRotationMatrix<double>(initial_guess.T_cr.R);
-    std::copy(q.coeffs().data(), q.coeffs().data() + 4, q_cr.data());
-  }
-  std::array<double, 3> t_cr = {initial_guess.T_cr.t.x(), initial_guess.T_cr.t.y(),
-                                initial_guess.T_cr.t.z()};
-  double tau = initial_guess.time_offset_s;
-  double scale = options.metric ? 1.0 : initial_guess.scale;
-
-  ceres::Problem::Options problem_options;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  ceres::EigenQuaternionManifold knot_manifold;
-  RotationVectorQuaternionManifold extrinsic_manifold;
-  ceres::HuberLoss camera_rotation_loss(options.camera_huber_sigmas);
-  ceres::HuberLoss camera_position_loss(options.camera_huber_sigmas);
-  // A whole-pose block has 6 whitened components: 1.25 x the threshold of the 3-component blocks
-  // cuts the same tail of its chi-square (3 sigmas: 2.9 % of inliers for 3 and for 6 components).
-  ceres::HuberLoss camera_pose_loss(1.25 * options.camera_huber_sigmas);
-  ceres::HuberLoss ego_velocity_loss(options.ego_velocity_huber_sigmas);
-
-  for (std::size_t i = 0; i < num_knots; ++i) {
-    problem.AddParameterBlock(rotation_knots[i].data(), 4, &knot_manifold);
-    problem.AddParameterBlock(position_knots[i].data(), 3);
-  }
-  problem.AddParameterBlock(q_cr.data(), 4, &extrinsic_manifold);
-  problem.AddParameterBlock(t_cr.data(), 3);
-  problem.AddParameterBlock(&tau, 1);
-  problem.SetParameterLowerBound(&tau, 0, -window_s);
-  problem.SetParameterUpperBound(&tau, 0, window_s);
-  problem.AddParameterBlock(&scale, 1);
-  if (options.metric) {
-    problem.SetParameterBlockConstant(&scale);
-  } else {
-    problem.SetParameterLowerBound(&scale, 0, 1e-3 * scale);
-  }
-
-  // --- Camera residuals ---------------------------------------------------------------------
-  const spline::KnotGrid& grid = rotation_fit.grid();
-  const double inv_dt = grid.inv_dt_s();
-  const std::size_t num_segments = rotation_fit.num_segments();
-  std::vector<int> poses_per_segment(num_segments, 0);
-  std::vector<CameraBlock> camera_blocks;
-  camera_blocks.reserve(2 * camera_poses.size());
-  for (const StampedPose& pose : camera_poses) {
-    if (!rotation_fit.Contains(pose.stamp)) {
-      ++result.counts.camera_poses_rejected;
-      continue;
+  std::vector<SegmentProblem> segments;
+  segments.reserve(kept_runs.size());
+  for (const CameraSegment& run : kept_runs) {
+    const std::vector<StampedPose> poses = run.Poses(camera_poses);
+    Result<spline::PoseSplineFit<4>> fit = spline::FitPoseSpline<4>(poses, fit_options);
+    if (!fit.ok()) {
+      const std::string which =
+          kept_runs.size() == 1 ? std::string() : " of segment " + std::to_string(run.id);
+      return Failed(std::move(result),
+                    "camera spline pre-fit" + which + ": " + fit.error().message);
     }
-    const spline::SegmentPosition seg = grid.Locate(pose.stamp);
-    ++poses_per_segment[seg.index];
-    std::vector<double*> q_blocks, p_blocks;
-    for (std::size_t j = 0; j < 4; ++j) {
-      q_blocks.push_back(rotation_knots[seg.index + j].data());
-      p_blocks.push_back(position_knots[seg.index + j].data());
+    SegmentProblem& segment = segments.emplace_back(run, std::move(*fit));
+    const std::size_t num_knots = segment.fit.rotation.num_knots();
+    // Each segment has its own units (and a tracker's noise may differ between its segments).
+    segment.rotation_sigma = options.camera_rotation_sigma_rad > 0.0
+                                 ? options.camera_rotation_sigma_rad
+                                 : SigmaFromFit(segment.fit.summary.rms_rotation_rad, poses.size(),
+                                                num_knots, options.camera_rotation_sigma_floor_rad);
+    segment.position_sigma = options.camera_position_sigma > 0.0
+                                 ? options.camera_position_sigma
+                                 : SigmaFromFit(segment.fit.summary.rms_position_m, poses.size(),
+                                                num_knots, options.camera_position_sigma_floor);
+    segment.rotation_knots.resize(num_knots);
+    segment.position_knots.resize(num_knots);
+    for (std::size_t i = 0; i < num_knots; ++i) {
+      const Eigen::Quaterniond q =
+          geometry::QuaternionFromRotationMatrix<double>(segment.fit.rotation.knot(i));
+      std::copy(q.coeffs().data(), q.coeffs().data() + 4, segment.rotation_knots[i].data());
+      const Eigen::Vector3d& p = segment.fit.position.knot(i);
+      std::copy(p.data(), p.data() + 3, segment.position_knots[i].data());
     }
-    const Eigen::Matrix3d R_wc_meas = pose.q_world_body.normalized().toRotationMatrix();
-    const std::optional<Eigen::Matrix<double, 6, 6>> sqrt_information =
-        pose.covariance ? PoseSqrtInformation(*pose.covariance, options) : std::nullopt;
-    if (sqrt_information) {
-      std::vector<double*> blocks = q_blocks;
-      blocks.insert(blocks.end(), p_blocks.begin(), p_blocks.end());
-      ceres::CostFunction* pose_cost = CameraPoseResidual::Create(R_wc_meas, pose.p_world_body,
-                                                                  seg.u, inv_dt, *sqrt_information);
-      problem.AddResidualBlock(pose_cost, &camera_pose_loss, blocks);
-      camera_blocks.push_back(
-          {pose_cost, blocks, CameraBlock::Kind::kPose, 1.0, sqrt_information->inverse()});
-    } else {
-      ceres::CostFunction* rotation_cost =
-          CameraRotationResidual::Create(R_wc_meas, seg.u, inv_dt, rotation_sigma);
-      ceres::CostFunction* position_cost =
-          CameraPositionResidual::Create(pose.p_world_body, seg.u, inv_dt, position_sigma);
-      problem.AddResidualBlock(rotation_cost, &camera_rotation_loss, q_blocks);
-      problem.AddResidualBlock(position_cost, &camera_position_loss, p_blocks);
-      camera_blocks.push_back({rotation_cost, q_blocks, CameraBlock::Kind::kRotation,
-                               rotation_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
-      camera_blocks.push_back({position_cost, p_blocks, CameraBlock::Kind::kPosition,
-                               position_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
-    }
-    ++result.counts.camera_poses_used;
-  }
-  // Camera gaps: the same weak acceleration prior as the pre-fit, on the same segments.
-  for (std::size_t s = 0; s < num_segments; ++s) {
-    if (poses_per_segment[s] >= fit_options.min_poses_per_segment) continue;
-    std::vector<double*> blocks;
-    for (std::size_t j = 0; j < 4; ++j) blocks.push_back(rotation_knots[s + j].data());
-    for (std::size_t j = 0; j < 4; ++j) blocks.push_back(position_knots[s + j].data());
-    problem.AddResidualBlock(
-        SplineAccelerationPrior::Create(inv_dt, fit_options.angular_acceleration_sigma_radps2,
-                                        fit_options.linear_acceleration_sigma_mps2),
-        nullptr, blocks);
+    segment.scale_start =
+        options.metric ? 1.0 : initial_guess.ScaleOf(segment.run.id).value_or(initial_guess.scale);
   }
 
-  // --- Radar residuals ----------------------------------------------------------------------
+  // --- Radar ego-velocity, and which segment each frame belongs to ---------------------------
   radar::EgoVelocityEstimator estimator(options.ego_velocity);
   std::vector<radar::EgoVelocityResult> estimates(radar_frames.size());
   std::vector<double> frame_sigmas;
@@ -359,7 +316,149 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
                                    : std::max(Median(frame_sigmas), 1e-3);
 
   const Duration window = DurationFromSeconds(window_s);
-  const Timestamp domain_end = rotation_fit.end_time();
+  // The segment whose spline covers every camera time a frame can reach: the offset may move
+  // anywhere in the window, and a residual can only see one segment's trajectory and scale.
+  const auto owner_of = [&segments, window](const RadarFrame& frame) -> SegmentProblem* {
+    const Timestamp lo = frame.stamp - window;
+    const Timestamp hi = frame.stamp + window;
+    for (SegmentProblem& segment : segments) {
+      if (!(lo < segment.fit.rotation.t0()) && hi < segment.fit.rotation.end_time()) {
+        return &segment;
+      }
+    }
+    return nullptr;
+  };
+  for (std::size_t k = 0; k < radar_frames.size(); ++k) {
+    if (!radar::HasEstimate(estimates[k].status)) continue;
+    if (SegmentProblem* owner = owner_of(radar_frames[k])) ++owner->radar_frames;
+  }
+  // A segment that no radar frame sees has a scale nothing determines: dropped, while another
+  // segment has frames (a single segment goes on to the radar check below, which names the cause).
+  const auto without_radar = [](const SegmentProblem& segment) {
+    return segment.radar_frames == 0;
+  };
+  if (segments.size() > 1 && !std::all_of(segments.begin(), segments.end(), without_radar)) {
+    for (const SegmentProblem& segment : segments) {
+      if (!without_radar(segment)) continue;
+      ++result.counts.camera_segments_dropped;
+      result.counts.camera_poses_rejected += segment.run.end - segment.run.begin;
+    }
+    segments.erase(std::remove_if(segments.begin(), segments.end(), without_radar), segments.end());
+    result.counts.camera_segments_used = segments.size();
+  }
+
+  // --- Parameters ---------------------------------------------------------------------------
+  std::array<double, 4> q_cr;
+  {
+    const Eigen::Quaterniond q =
+        geometry::QuaternionFromRotationMatrix<double>(initial_guess.T_cr.R);
+    std::copy(q.coeffs().data(), q.coeffs().data() + 4, q_cr.data());
+  }
+  std::array<double, 3> t_cr = {initial_guess.T_cr.t.x(), initial_guess.T_cr.t.y(),
+                                initial_guess.T_cr.t.z()};
+  double tau = initial_guess.time_offset_s;
+  // One scale block per segment, in an array that does not move once the problem holds it.
+  std::vector<double> scales;
+  scales.reserve(segments.size());
+  for (SegmentProblem& segment : segments)
+    segment.scale = &scales.emplace_back(segment.scale_start);
+
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::EigenQuaternionManifold knot_manifold;
+  RotationVectorQuaternionManifold extrinsic_manifold;
+  ceres::HuberLoss camera_rotation_loss(options.camera_huber_sigmas);
+  ceres::HuberLoss camera_position_loss(options.camera_huber_sigmas);
+  // A whole-pose block has 6 whitened components: 1.25 x the threshold of the 3-component blocks
+  // cuts the same tail of its chi-square (3 sigmas: 2.9 % of inliers for 3 and for 6 components).
+  ceres::HuberLoss camera_pose_loss(1.25 * options.camera_huber_sigmas);
+  ceres::HuberLoss ego_velocity_loss(options.ego_velocity_huber_sigmas);
+
+  for (SegmentProblem& segment : segments) {
+    for (std::size_t i = 0; i < segment.rotation_knots.size(); ++i) {
+      problem.AddParameterBlock(segment.rotation_knots[i].data(), 4, &knot_manifold);
+      problem.AddParameterBlock(segment.position_knots[i].data(), 3);
+    }
+  }
+  problem.AddParameterBlock(q_cr.data(), 4, &extrinsic_manifold);
+  problem.AddParameterBlock(t_cr.data(), 3);
+  problem.AddParameterBlock(&tau, 1);
+  problem.SetParameterLowerBound(&tau, 0, -window_s);
+  problem.SetParameterUpperBound(&tau, 0, window_s);
+  for (SegmentProblem& segment : segments) {
+    problem.AddParameterBlock(segment.scale, 1);
+    if (options.metric) {
+      problem.SetParameterBlockConstant(segment.scale);
+    } else {
+      problem.SetParameterLowerBound(segment.scale, 0, 1e-3 * segment.scale_start);
+    }
+  }
+
+  // --- Camera residuals ---------------------------------------------------------------------
+  std::vector<CameraBlock> camera_blocks;
+  camera_blocks.reserve(2 * camera_poses.size());
+  for (SegmentProblem& segment : segments) {
+    const spline::So3Spline<4>& rotation_fit = segment.fit.rotation;
+    const spline::KnotGrid& grid = rotation_fit.grid();
+    const double inv_dt = grid.inv_dt_s();
+    const std::size_t num_spline_segments = rotation_fit.num_segments();
+    std::vector<int> poses_per_spline_segment(num_spline_segments, 0);
+    for (std::size_t i = segment.run.begin; i < segment.run.end; ++i) {
+      const StampedPose& pose = camera_poses[i];
+      if (!rotation_fit.Contains(pose.stamp)) {
+        ++result.counts.camera_poses_rejected;
+        continue;
+      }
+      const spline::SegmentPosition seg = grid.Locate(pose.stamp);
+      ++poses_per_spline_segment[seg.index];
+      std::vector<double*> q_blocks, p_blocks;
+      for (std::size_t j = 0; j < 4; ++j) {
+        q_blocks.push_back(segment.rotation_knots[seg.index + j].data());
+        p_blocks.push_back(segment.position_knots[seg.index + j].data());
+      }
+      const Eigen::Matrix3d R_wc_meas = pose.q_world_body.normalized().toRotationMatrix();
+      const std::optional<Eigen::Matrix<double, 6, 6>> sqrt_information =
+          pose.covariance ? PoseSqrtInformation(*pose.covariance, options) : std::nullopt;
+      if (sqrt_information) {
+        std::vector<double*> blocks = q_blocks;
+        blocks.insert(blocks.end(), p_blocks.begin(), p_blocks.end());
+        ceres::CostFunction* pose_cost = CameraPoseResidual::Create(
+            R_wc_meas, pose.p_world_body, seg.u, inv_dt, *sqrt_information);
+        problem.AddResidualBlock(pose_cost, &camera_pose_loss, blocks);
+        camera_blocks.push_back(
+            {pose_cost, blocks, CameraBlock::Kind::kPose, 1.0, sqrt_information->inverse()});
+      } else {
+        ceres::CostFunction* rotation_cost =
+            CameraRotationResidual::Create(R_wc_meas, seg.u, inv_dt, segment.rotation_sigma);
+        ceres::CostFunction* position_cost = CameraPositionResidual::Create(
+            pose.p_world_body, seg.u, inv_dt, segment.position_sigma);
+        problem.AddResidualBlock(rotation_cost, &camera_rotation_loss, q_blocks);
+        problem.AddResidualBlock(position_cost, &camera_position_loss, p_blocks);
+        camera_blocks.push_back({rotation_cost, q_blocks, CameraBlock::Kind::kRotation,
+                                 segment.rotation_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
+        camera_blocks.push_back({position_cost, p_blocks, CameraBlock::Kind::kPosition,
+                                 segment.position_sigma, Eigen::Matrix<double, 6, 6>::Identity()});
+      }
+      ++result.counts.camera_poses_used;
+    }
+    // Camera gaps: the same weak acceleration prior as the pre-fit, on the same spline segments.
+    for (std::size_t s = 0; s < num_spline_segments; ++s) {
+      if (poses_per_spline_segment[s] >= fit_options.min_poses_per_segment) continue;
+      std::vector<double*> blocks;
+      for (std::size_t j = 0; j < 4; ++j) blocks.push_back(segment.rotation_knots[s + j].data());
+      for (std::size_t j = 0; j < 4; ++j) blocks.push_back(segment.position_knots[s + j].data());
+      problem.AddResidualBlock(
+          SplineAccelerationPrior::Create(inv_dt, fit_options.angular_acceleration_sigma_radps2,
+                                          fit_options.linear_acceleration_sigma_mps2),
+          nullptr, blocks);
+    }
+  }
+
+  // --- Radar residuals ----------------------------------------------------------------------
+  const Timestamp first_begin = segments.front().fit.rotation.t0();
+  const Timestamp last_end = segments.back().fit.rotation.end_time();
   std::vector<RadarBlock> radar_blocks;
   radar_blocks.reserve(radar_frames.size());
   for (std::size_t k = 0; k < radar_frames.size(); ++k) {
@@ -367,11 +466,17 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     const radar::EgoVelocityResult& estimate = estimates[k];
     const Timestamp lo = frame.stamp - window;
     const Timestamp hi = frame.stamp + window;
-    if (!radar::HasEstimate(estimate.status) || lo < grid.t0() || !(hi < domain_end)) {
+    SegmentProblem* owner = owner_of(frame);
+    if (!radar::HasEstimate(estimate.status) || owner == nullptr) {
+      if (radar::HasEstimate(estimate.status) && frame.stamp >= first_begin &&
+          frame.stamp < last_end) {
+        ++result.counts.radar_frames_between_segments;
+      }
       ++result.counts.radar_frames_rejected;
       result.counts.detections_rejected += frame.points.size();
       continue;
     }
+    const spline::KnotGrid& grid = owner->fit.rotation.grid();
     const std::size_t seg_lo = grid.Locate(lo).index;
     const std::size_t seg_hi = grid.Locate(hi).index;
     const int span_knots = static_cast<int>(seg_hi - seg_lo) + 4;
@@ -408,13 +513,16 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     }
     RadarBlock block;
     block.cost = cost;
+    block.scale = owner->scale;
     for (int j = 0; j < span_knots; ++j) {
-      block.parameters.push_back(rotation_knots[seg_lo + static_cast<std::size_t>(j)].data());
+      block.parameters.push_back(
+          owner->rotation_knots[seg_lo + static_cast<std::size_t>(j)].data());
     }
     for (int j = 0; j < span_knots; ++j) {
-      block.parameters.push_back(position_knots[seg_lo + static_cast<std::size_t>(j)].data());
+      block.parameters.push_back(
+          owner->position_knots[seg_lo + static_cast<std::size_t>(j)].data());
     }
-    block.parameters.insert(block.parameters.end(), {q_cr.data(), t_cr.data(), &tau, &scale});
+    block.parameters.insert(block.parameters.end(), {q_cr.data(), t_cr.data(), &tau, block.scale});
     problem.AddResidualBlock(cost, loss, block.parameters);
     radar_blocks.push_back(std::move(block));
     ++result.counts.radar_frames_used;
@@ -463,7 +571,10 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     result.parameters.T_cr.R = geometry::RotationMatrixFromQuaternion<double>(q);
     result.parameters.T_cr.t = Eigen::Vector3d(t_cr[0], t_cr[1], t_cr[2]);
     result.parameters.time_offset_s = tau;
-    result.parameters.scale = scale;
+    result.parameters.scale = *segments.front().scale;
+    for (const SegmentProblem& segment : segments) {
+      result.parameters.segment_scales.push_back({segment.run.id, *segment.scale});
+    }
   }
   if (!result.solver.usable) {
     result.solver.total_time_s = SecondsSince(t_start);
@@ -481,7 +592,8 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
             static_cast<const RadarSpanCostFunction<EgoVelocityResidual>*>(block.cost);
         if (!cost->Motion(block.parameters.data(), &motion)) continue;
         const Eigen::Vector3d e =
-            PredictRadarVelocity(q_cr.data(), t_cr.data(), &scale, motion) - cost->model().v_r_mps;
+            PredictRadarVelocity(q_cr.data(), t_cr.data(), block.scale, motion) -
+            cost->model().v_r_mps;
         const Eigen::Vector3d w = cost->model().sqrt_information * e;
         whitened_sq += w.squaredNorm();
         whitened_n += 3;
@@ -492,7 +604,7 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
         if (!cost->Motion(block.parameters.data(), &motion)) continue;
         const DopplerResidual& model = cost->model();
         const Eigen::VectorXd e =
-            model.RawResiduals(PredictRadarVelocity(q_cr.data(), t_cr.data(), &scale, motion));
+            model.RawResiduals(PredictRadarVelocity(q_cr.data(), t_cr.data(), block.scale, motion));
         raw_sq += e.squaredNorm();
         raw_n += static_cast<std::size_t>(e.size());
         whitened_sq += e.squaredNorm() / (model.sigma_mps * model.sigma_mps);
@@ -542,12 +654,20 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
 
   // --- Identifiability and covariance -------------------------------------------------------
   std::vector<double*> knot_blocks;
-  for (auto& q : rotation_knots) knot_blocks.push_back(q.data());
-  for (auto& p : position_knots) knot_blocks.push_back(p.data());
+  for (SegmentProblem& segment : segments) {
+    for (auto& q : segment.rotation_knots) knot_blocks.push_back(q.data());
+    for (auto& p : segment.position_knots) knot_blocks.push_back(p.data());
+  }
   std::vector<double*> calib_blocks = {q_cr.data(), t_cr.data(), &tau};
-  if (!options.metric) calib_blocks.push_back(&scale);
+  std::vector<SegmentScale> estimated_scales;
+  if (!options.metric) {
+    for (SegmentProblem& segment : segments) calib_blocks.push_back(segment.scale);
+    estimated_scales = result.parameters.segment_scales;
+  }
   result.parameter_names = {"rot_x", "rot_y", "rot_z", "t_x", "t_y", "t_z", "tau"};
-  if (!options.metric) result.parameter_names.push_back("scale");
+  for (std::string& name : ScaleParameterNames(estimated_scales)) {
+    result.parameter_names.push_back(std::move(name));
+  }
   const Eigen::Index dim = static_cast<Eigen::Index>(result.parameter_names.size());
 
   Eigen::MatrixXd information;
@@ -557,7 +677,8 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
                   "the camera trajectory is not determined by the poses (singular spline "
                   "information)");
   }
-  result.identifiability = AnalyzeIdentifiability(information, scale, options.identifiability);
+  result.identifiability =
+      AnalyzeIdentifiability(information, estimated_scales, options.identifiability);
 
   const Clock::time_point t_covariance = Clock::now();
   ceres::Covariance::Options covariance_options;

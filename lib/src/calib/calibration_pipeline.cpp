@@ -1,11 +1,17 @@
 #include "radcal/calib/calibration_pipeline.hpp"
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "radcal/calib/batch_calibrator.hpp"
+#include "radcal/calib/camera_segment.hpp"
 #include "radcal/calib/camera_velocity.hpp"
 #include "radcal/calib/closed_form_calibration.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
@@ -39,6 +45,85 @@ CalibrationParameters ParametersOf(const ClosedFormResult& closed_form) {
   parameters.time_offset_s = closed_form.time_offset_s;
   parameters.scale = closed_form.scale;
   return parameters;
+}
+
+// The scale of one segment with R_cr, t_cr and tau fixed: s v_c = R_cr v_r - omega_c x t_cr is
+// linear in s alone, so its weighted least-squares solution is a ratio of two sums. The noisy
+// radar velocity stays on the measured side (the camera velocity, from a smoothing spline of many
+// poses, is the regressor). Weights are isotropic, as in the closed form's linear fit; frames
+// beyond the chi^2 outlier threshold of a first fit (moving-object frames, ego-velocity failures)
+// are dropped for a second. Nullopt when too few frames fall inside the segment or the segment
+// does not move (the scale of a standing camera is not determined).
+std::optional<double> FitSegmentScale(const CameraVelocity& camera,
+                                      const std::vector<ClosedFormRadarSample>& radar,
+                                      const CalibrationParameters& extrinsic,
+                                      const ClosedFormOptions& options) {
+  struct Sample {
+    Eigen::Vector3d v_c;     // camera units / s
+    Eigen::Vector3d metric;  // R_cr v_r - omega_c x t_cr [m/s]
+    double weight;
+  };
+  const Duration tau = DurationFromSeconds(extrinsic.time_offset_s);
+  const double floor_sq = options.velocity_sigma_floor_mps * options.velocity_sigma_floor_mps;
+  std::vector<Sample> samples;
+  for (const ClosedFormRadarSample& r : radar) {
+    const std::optional<CameraVelocitySample> c = camera.Evaluate(r.stamp + tau);
+    if (!c || !r.v_r_mps.allFinite() || !r.covariance_v_r.allFinite()) continue;
+    const Eigen::Vector3d metric =
+        extrinsic.T_cr.R * r.v_r_mps - c->omega_c_radps.cross(extrinsic.T_cr.t);
+    samples.push_back({c->v_c, metric, 1.0 / (r.covariance_v_r.trace() / 3.0 + floor_sq)});
+  }
+  const auto fit = [&samples](double max_chi2, double scale,
+                              double noise) -> std::optional<double> {
+    double xy = 0.0, xx = 0.0;
+    std::size_t n = 0;
+    for (const Sample& sample : samples) {
+      const double chi2 =
+          sample.weight * (sample.metric - scale * sample.v_c).squaredNorm() / noise;
+      if (chi2 > max_chi2) continue;
+      xy += sample.weight * sample.v_c.dot(sample.metric);
+      xx += sample.weight * sample.v_c.squaredNorm();
+      ++n;
+    }
+    if (n < 10 || !(xx > 0.0) || !(xy > 0.0)) return std::nullopt;
+    return xy / xx;
+  };
+  const std::optional<double> first = fit(std::numeric_limits<double>::infinity(), 0.0, 1.0);
+  if (!first) return std::nullopt;
+  // Noise level of the whitened residuals (their chi^2 with 3 dof has median 2.366), robust to the
+  // outliers that the threshold is meant to find.
+  std::vector<double> chi2;
+  chi2.reserve(samples.size());
+  for (const Sample& sample : samples) {
+    chi2.push_back(sample.weight * (sample.metric - *first * sample.v_c).squaredNorm());
+  }
+  const auto mid = chi2.begin() + static_cast<std::ptrdiff_t>(chi2.size() / 2);
+  std::nth_element(chi2.begin(), mid, chi2.end());
+  const double noise = std::max(*mid / 2.366, std::numeric_limits<double>::min());
+  return fit(options.outlier_chi2, *first, noise);
+}
+
+// Starts for the scales of the segments other than the one the closed form ran on (which has
+// `extrinsic.scale`), keyed by segment id; a segment without a fit is left to `scale`.
+std::vector<SegmentScale> SegmentScales(const std::vector<StampedPose>& camera_poses,
+                                        const std::vector<CameraSegment>& segments,
+                                        std::size_t closed_form_segment,
+                                        const std::vector<ClosedFormRadarSample>& radar,
+                                        const CalibrationParameters& extrinsic,
+                                        const ClosedFormOptions& options) {
+  std::vector<SegmentScale> scales;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    if (k == closed_form_segment) {
+      scales.push_back({segments[k].id, extrinsic.scale});
+      continue;
+    }
+    Result<CameraVelocity> camera = CameraVelocity::Fit(segments[k].Poses(camera_poses));
+    if (!camera.ok()) continue;
+    if (const std::optional<double> s = FitSegmentScale(*camera, radar, extrinsic, options)) {
+      scales.push_back({segments[k].id, *s});
+    }
+  }
+  return scales;
 }
 
 // `value` with `decimals` digits after the point, for progress lines.
@@ -95,12 +180,32 @@ CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
   closed_form_options.metric = options.batch.metric;
   closed_form_options.time_offset_window = DurationFromSeconds(options.batch.time_offset_window_s);
 
+  Result<std::vector<CameraSegment>> split = SplitCameraSegments(camera_poses);
+  if (!split.ok()) {
+    report.result.message = split.error().message;
+    return report;
+  }
+  const std::vector<CameraSegment>& segments = *split;
+  // The closed form runs on the longest segment: the most motion, the best conditioned start.
+  std::size_t longest = 0;
+  const auto span = [&camera_poses](const CameraSegment& segment) {
+    return camera_poses[segment.end - 1].stamp - camera_poses[segment.begin].stamp;
+  };
+  for (std::size_t k = 1; k < segments.size(); ++k) {
+    if (span(segments[k]) > span(segments[longest])) longest = k;
+  }
+  const std::string which = segments.size() > 1
+                                ? " (camera segment " + std::to_string(segments[longest].id) +
+                                      ", the longest of " + std::to_string(segments.size()) + ")"
+                                : std::string();
   Report(options, "closed form: radar ego-velocity of " + std::to_string(radar_frames.size()) +
-                      " frames, camera spline of " + std::to_string(camera_poses.size()) +
-                      " poses");
+                      " frames, camera spline of " +
+                      std::to_string(segments.empty() ? 0 : segments[longest].size()) + " poses" +
+                      which);
   const std::vector<ClosedFormRadarSample> velocities =
       RadarVelocities(radar_frames, options.batch.ego_velocity);
-  Result<CameraVelocity> camera = CameraVelocity::Fit(camera_poses);
+  Result<CameraVelocity> camera = CameraVelocity::Fit(
+      segments.empty() ? std::vector<StampedPose>{} : segments[longest].Poses(camera_poses));
   if (!camera.ok()) {
     report.closed_form_error = "camera spline: " + camera.error().ToString();
   } else {
@@ -154,6 +259,17 @@ CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
     report.result.message = "no initial guess: the closed form failed (" +
                             report.closed_form_error + ") and no guess or prior was given";
     return report;
+  }
+
+  // The other segments' scales, from the shared extrinsic and offset just chosen. A user's guess
+  // keeps the per-segment scales it gives; the metric case has nothing to fit.
+  if (!options.batch.metric && segments.size() > 1 && report.initial_guess.segment_scales.empty()) {
+    report.initial_guess.segment_scales = SegmentScales(camera_poses, segments, longest, velocities,
+                                                        report.initial_guess, closed_form_options);
+    for (const SegmentScale& entry : report.initial_guess.segment_scales) {
+      Report(options,
+             "segment " + std::to_string(entry.segment) + ": scale start " + Fixed(entry.scale, 4));
+    }
   }
 
   Report(options, std::string("batch: ") + ToString(options.batch.radar_residual) + " residual, " +

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace radcal::calib {
 namespace {
@@ -50,11 +52,13 @@ std::string OtherAxes(int axis) {
   return std::string("camera ") + kAxisNames[lo] + " or " + kAxisNames[hi];
 }
 
-std::string Describe(const Eigen::VectorXd& w, bool identifiable, double stddev_units) {
+std::string Describe(const Eigen::VectorXd& w, const std::vector<SegmentScale>& scales,
+                     bool identifiable, double stddev_units) {
   const double rotation = w.head<3>().squaredNorm();
   const double translation = w.segment<3>(3).squaredNorm();
   const double tau = w[6] * w[6];
-  const double scale = w.size() > 7 ? w[7] * w[7] : 0.0;
+  const Eigen::Index num_scales = w.size() - 7;
+  const double scale = num_scales > 0 ? w.tail(num_scales).squaredNorm() : 0.0;
   std::string what;
   std::string action;
   int axis = -1;
@@ -67,9 +71,15 @@ std::string Describe(const Eigen::VectorXd& w, bool identifiable, double stddev_
   } else if (tau >= scale) {
     what = "the time offset";
     action = "change speed more often and more sharply (accelerate, brake, shake)";
-  } else {
+  } else if (num_scales == 1) {
     what = "the scale";
     action = "translate more, over a longer distance";
+  } else {
+    Eigen::Index weakest = 0;
+    w.tail(num_scales).cwiseAbs().maxCoeff(&weakest);
+    what = "the scale of camera segment " +
+           std::to_string(scales[static_cast<std::size_t>(weakest)].segment);
+    action = "translate more, over a longer distance, while that segment is tracked";
   }
   const std::string spread =
       std::isfinite(stddev_units) ? ThreeDigits(stddev_units) : std::string("unbounded");
@@ -103,26 +113,51 @@ bool IdentifiabilityOptions::IsValid(std::string* error) const {
 
 Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& information, double scale,
                                        const IdentifiabilityOptions& options) {
+  assert(information.rows() == 7 || information.rows() == 8);
+  std::vector<SegmentScale> scales;
+  if (information.rows() == 8) scales.push_back({0, scale});
+  return AnalyzeIdentifiability(information, scales, options);
+}
+
+std::vector<std::string> ScaleParameterNames(const std::vector<SegmentScale>& scales) {
+  if (scales.size() == 1) return {"scale"};
+  std::vector<std::string> names;
+  names.reserve(scales.size());
+  for (const SegmentScale& entry : scales) {
+    names.push_back("scale_" + std::to_string(entry.segment));
+  }
+  return names;
+}
+
+Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& information,
+                                       const std::vector<SegmentScale>& scales,
+                                       const IdentifiabilityOptions& options) {
   const Eigen::Index n = information.rows();
-  assert((n == 7 || n == 8) && information.cols() == n);
+  assert(n == 7 + static_cast<Eigen::Index>(scales.size()) && information.cols() == n);
   Identifiability out;
   out.parameter_names = {"rot_x", "rot_y", "rot_z", "t_x", "t_y", "t_z", "tau"};
-  if (n == 8) out.parameter_names.push_back("scale");
+  for (std::string& name : ScaleParameterNames(scales)) {
+    out.parameter_names.push_back(std::move(name));
+  }
 
-  // At most 8 parameters: inline storage (no heap, and no null data pointer for GCC to doubt).
-  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
-  Vector units(n);
-  units.head<3>().setConstant(options.rotation_unit_rad);
-  units.segment<3>(3).setConstant(options.translation_unit_m);
-  units[6] = options.time_offset_unit_s;
-  if (n == 8) units[7] = options.scale_unit_fraction * scale;
-  Matrix normalized = units.asDiagonal() * information * units.asDiagonal();
+  const double r = options.rotation_unit_rad;
+  const double t = options.translation_unit_m;
+  std::vector<double> units = {r, r, r, t, t, t, options.time_offset_unit_s};
+  for (const SegmentScale& entry : scales) {
+    units.push_back(options.scale_unit_fraction * entry.scale);
+  }
+  Eigen::MatrixXd normalized(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      normalized(i, j) = units[static_cast<std::size_t>(i)] * information(i, j) *
+                         units[static_cast<std::size_t>(j)];
+    }
+  }
   normalized = (0.5 * (normalized + normalized.transpose())).eval();
 
   // Symmetric positive semi-definite: singular values are the eigenvalues (clamped at 0 against
   // round-off), the weakest direction the eigenvector of the smallest.
-  const Eigen::SelfAdjointEigenSolver<Matrix> eig(normalized);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(normalized);
   out.singular_values = eig.eigenvalues().reverse().cwiseMax(0.0);
   out.smallest_singular_value = out.singular_values[n - 1];
   out.weakest_direction = eig.eigenvectors().col(0);
@@ -134,7 +169,8 @@ Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& information, doubl
                                  : std::numeric_limits<double>::infinity();
   out.identifiable = std::isfinite(out.smallest_singular_value) &&
                      out.smallest_singular_value >= options.min_normalized_information;
-  out.description = Describe(out.weakest_direction, out.identifiable, out.weakest_stddev_units);
+  out.description =
+      Describe(out.weakest_direction, scales, out.identifiable, out.weakest_stddev_units);
   return out;
 }
 

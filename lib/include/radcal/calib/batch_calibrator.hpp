@@ -19,6 +19,17 @@
 //   regulariser  a weak acceleration prior on spline segments holding fewer than two camera poses
 //            (camera gaps), so that no control point is left undetermined.
 //
+// Scale segments (camera_segment.hpp): poses are grouped by StampedPose::segment, and every
+// segment gets its own spline (its own knots, starting at its first pose) and its own scale s_k,
+// while R_cr, t_cr and tau are shared (metric: every s_k fixed to 1). A radar frame belongs to the
+// segment whose spline covers t +- window, and predicts with that segment's trajectory and scale;
+// a frame in a gap between segments (or across the boundary of two) is rejected and counted
+// (DataCounts::radar_frames_between_segments). A segment too short for a spline (fewer than 8 poses
+// or less than 4 knot spacings plus twice the window), or, among several, one that no radar frame
+// sees, is dropped and counted, not fatal while another segment is left. One segment is exactly the
+// single-scale problem. The guess gives each segment's start through segment_scales (by id), else
+// `scale`; the result lists every kept segment's scale (calibration_parameters.hpp).
+//
 // Pipeline: validate the inputs, estimate each radar frame's ego-velocity, pre-fit the spline to
 // the poses (FitPoseSpline; its residuals also give the camera noise when it is not set), build
 // and solve the joint problem (Levenberg-Marquardt, sparse normal Cholesky), then gate: the
@@ -29,9 +40,10 @@
 //
 // Failures (status failed, with a message that says what): invalid options; a guess with a
 // non-finite or non-rotation value, a scale <= 0 or an offset outside the window; camera poses
-// that are too few, not strictly increasing, or span less than 4 knot spacings plus twice the
-// window; fewer than kMinRadarFrames radar frames with an estimate inside the camera's span; a
-// solver that ends without a usable solution.
+// that are too few, not strictly increasing within a segment, in segments that overlap in time or
+// resume after another, or (single segment) that span less than 4 knot spacings plus twice the
+// window; several segments of which none is long enough; fewer than kMinRadarFrames radar frames
+// with an estimate inside the camera's span; a solver that ends without a usable solution.
 #pragma once
 
 #include <cstddef>
@@ -48,7 +60,8 @@ namespace radcal::calib {
 /// The least number of usable radar frames in a window.
 inline constexpr std::size_t kMinRadarFrames = 20;
 
-/// radar_frames: radar clock, increasing stamps. camera_poses: T_wc on the camera clock.
+/// radar_frames: radar clock, increasing stamps. camera_poses: T_wc on the camera clock, in one or
+/// more segments (StampedPose::segment).
 CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
                                  const std::vector<StampedPose>& camera_poses,
                                  const CalibrationParameters& initial_guess,

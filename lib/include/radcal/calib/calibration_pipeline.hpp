@@ -8,6 +8,12 @@
 //   2. the closed form of METHOD.md: linear in A = R_cr / s and b = t_cr / s on a grid of tau, A
 //      projected onto (1/s) SO(3), then refined (SolveClosedForm);
 //   3. the batch problem from that start, with the tightly coupled residual by default.
+// Camera poses in several scale segments (monocular odometry after tracking losses): the closed
+// form runs on the longest segment and gives R_cr, t_cr, tau and that segment's scale; each other
+// segment's scale starts from a 1-D weighted least-squares fit of its camera velocity to the radar
+// velocity with R_cr, t_cr and tau fixed (s v_c = R_cr v_r - omega_c x t_cr, linear in s alone,
+// one chi^2 outlier pass); then the joint batch over all segments. Poses whose segments overlap in
+// time or interleave fail before anything runs (camera_segment.hpp).
 // A user-supplied guess replaces stage 2 (the closed form still runs, for the report). An
 // extrinsic prior is a guess too when the closed form finds the window degenerate: that is the
 // vehicle case, where planar motion leaves the radar height unobservable and the prior fills it.

@@ -9,7 +9,9 @@
 //   rot_x, rot_y, rot_z  rotation vector d of R_cr <- Exp(d) R_cr, camera frame [rad]
 //   t_x, t_y, t_z        t_cr [m]
 //   tau                  time offset [s]
-//   scale                (only when the scale was estimated)
+//   scale                (only when the scale was estimated, from a single camera segment)
+//   scale_<id>, ...      (instead of `scale` when several segments were kept: one per segment, in
+//                        time order, named by StampedPose::segment; parameters.segment_scales)
 #pragma once
 
 #include <Eigen/Core>
@@ -44,14 +46,25 @@ struct ResidualStatistics {
 struct DataCounts {
   std::size_t radar_frames_total = 0;
   std::size_t radar_frames_used = 0;
-  /// No ego-velocity estimate, too few detections, or t +- window outside the camera poses.
+  /// No ego-velocity estimate, too few detections, or t +- window not inside one camera
+  /// segment's spline.
   std::size_t radar_frames_rejected = 0;
+  /// Of the rejected: frames with an estimate whose t +- window falls between the segments (in a
+  /// gap, or across the boundary of two), within the span of the first and last segment kept.
+  std::size_t radar_frames_between_segments = 0;
   /// Detections of the used frames in the radar residuals, and those left out (outliers of the
   /// frame's ego-velocity fit and gated points).
   std::size_t detections_used = 0;
   std::size_t detections_rejected = 0;
   std::size_t camera_poses_used = 0;
+  /// Outside the spline's domain, or in a dropped segment.
   std::size_t camera_poses_rejected = 0;
+  /// Scale segments (StampedPose::segment) given, kept, and dropped: too short for a spline
+  /// (fewer than 8 poses or less than 4 knot spacings plus twice the window), or, with other
+  /// segments left, seen by no radar frame.
+  std::size_t camera_segments_total = 0;
+  std::size_t camera_segments_used = 0;
+  std::size_t camera_segments_dropped = 0;
 };
 
 struct SolverSummary {

@@ -27,6 +27,9 @@
 // excitation: on the simulated car with 1 mrad of pose noise the vertical lever arm looks
 // determined to about 7 cm (sigma_min 0.02) although the true motion holds no information on it.
 //
+// Several scale segments (calibration_parameters.hpp) add one scale per segment, each normalised
+// by 1 % of its own value: the information is then (7 + K) x (7 + K) for K estimated scales.
+//
 // The weakest direction is described for a technician: which parameter group dominates it, along
 // or about which camera axis, and the motion that excites it. A lever arm component along camera
 // axis a is seen only through omega x t_cr, so it needs rotation about the two other axes; a
@@ -38,6 +41,8 @@
 #include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include "radcal/calib/calibration_parameters.hpp"
 
 namespace radcal::calib {
 
@@ -55,7 +60,7 @@ struct IdentifiabilityOptions {
 
 struct Identifiability {
   /// Names of the parameters in the order of every vector and matrix here:
-  /// rot_x, rot_y, rot_z, t_x, t_y, t_z, tau [, scale].
+  /// rot_x, rot_y, rot_z, t_x, t_y, t_z, tau [, scale | scale_<segment>...].
   std::vector<std::string> parameter_names;
   /// Singular values of the normalised information, descending.
   Eigen::VectorXd singular_values;
@@ -74,5 +79,16 @@ struct Identifiability {
 /// information is 8x8, scale), in that order; scale is the estimated s (for its 1 % unit).
 Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& information, double scale,
                                        const IdentifiabilityOptions& options);
+
+/// information: marginal information of (rotation vector [rad], t_cr [m], tau [s], then one
+/// scale per entry of `scales`, in that order): (7 + K) x (7 + K) for K = scales.size(), which may
+/// be 0 (metric). One scale is named "scale", several "scale_<segment id>".
+Identifiability AnalyzeIdentifiability(const Eigen::MatrixXd& information,
+                                       const std::vector<SegmentScale>& scales,
+                                       const IdentifiabilityOptions& options);
+
+/// The names of the scale parameters of `scales`: {"scale"} for one, {"scale_<segment id>", ...}
+/// for several, {} for none.
+std::vector<std::string> ScaleParameterNames(const std::vector<SegmentScale>& scales);
 
 }  // namespace radcal::calib
