@@ -99,6 +99,11 @@ TEST_F(CalibrateCommand, RecoversTheSimulatedTruthAndWritesTheDocumentedFields) 
             0.03);
   EXPECT_NEAR(result["time_offset_s"].get<double>(), truth["time_offset_s"].get<double>(), 0.003);
   EXPECT_NEAR(result["scale"].get<double>() / truth["scale"].get<double>(), 1.0, 0.01);
+  // One camera segment: its scale is the scale, with the covariance's stddev.
+  ASSERT_EQ(result["segment_scales"].size(), 1u);
+  EXPECT_EQ(result["segment_scales"][0]["segment"], 0);
+  EXPECT_EQ(result["segment_scales"][0]["scale"], result["scale"]);
+  EXPECT_EQ(result["segment_scales"][0]["stddev"], result["stddev"]["scale"]);
 
   // 8 parameters with scale: a symmetric covariance whose diagonal is the stddev squared.
   ASSERT_EQ(result["covariance"]["parameters"].size(), 8u);

@@ -193,6 +193,19 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
     out["covariance"] = nullptr;
   }
   if (degenerate) out["unreliable_estimate"] = ParametersJson(r.parameters);
+  // One scale per camera segment (visual odometry restarts): `scale` above is the first one.
+  json segments = json::array();
+  if (ok) {
+    for (std::size_t i = 0; i < r.parameters.segment_scales.size(); ++i) {
+      const calib::SegmentScale& segment = r.parameters.segment_scales[i];
+      const Eigen::Index index = 7 + static_cast<Eigen::Index>(i);
+      const bool has_stddev = !options.batch.metric && r.has_covariance && index < r.stddev.size();
+      segments.push_back({{"segment", segment.segment},
+                          {"scale", segment.scale},
+                          {"stddev", has_stddev ? json(r.stddev[index]) : json(nullptr)}});
+    }
+  }
+  out["segment_scales"] = ok ? segments : json(nullptr);
 
   const calib::Identifiability& id = r.identifiability;
   out["identifiability"] = {{"identifiable", id.identifiable},
