@@ -18,9 +18,9 @@ Eigen::MatrixXd DiagonalInformation(const Eigen::VectorXd& stddev) {
 }
 
 Eigen::VectorXd WellDetermined(int n) {
-  Eigen::VectorXd sd(n);
-  sd << 0.001, 0.001, 0.001, 0.002, 0.002, 0.002, 0.0005;  // 0.06 deg, 2 mm, 0.5 ms
-  if (n == 8) sd[7] = 0.002;                               // 0.2 % of s = 1
+  Eigen::VectorXd sd = Eigen::VectorXd::Constant(n, 0.002);  // 2 mm; 0.2 % of s = 1
+  sd.head<3>().setConstant(0.001);                           // 0.06 deg
+  sd[6] = 0.0005;                                            // 0.5 ms
   return sd;
 }
 
