@@ -30,11 +30,10 @@ using testing::Truth;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Absolute limits at the default noise (the work order's targets).
-constexpr double kMaxRotationErrorRad = 0.5 * kDeg;
-constexpr double kMaxTranslationErrorM = 0.03;
-constexpr double kMaxTimeOffsetErrorS = 0.003;
-constexpr double kMaxScaleErrorFraction = 0.01;
+using testing::kMaxRotationErrorRad;
+using testing::kMaxScaleErrorFraction;
+using testing::kMaxTimeOffsetErrorS;
+using testing::kMaxTranslationErrorM;
 
 struct CalibrationRun {
   CalibrationResult result;
@@ -56,25 +55,13 @@ BatchCalibrationOptions Options(bool metric, RadarResidualKind kind) {
   return options;
 }
 
-// Each component within 4 reported sigma (a 4-sigma excursion of a correct Gaussian has a chance
-// of 6e-5) and the absolute limits.
+// testing::ExpectAccurate, and the errors printed for the log.
 void ExpectAccurate(const CalibrationRun& run, const std::string& label) {
+  testing::ExpectAccurate(run.result, run.truth, label);
   const CalibrationResult& r = run.result;
-  ASSERT_EQ(r.status, CalibrationStatus::kOk) << label << ": " << r.message;
-  ASSERT_TRUE(r.has_covariance) << label;
+  if (!r.has_covariance) return;
   const bool with_scale = r.parameter_names.size() == 8;
   const Eigen::VectorXd e = Error(r, run.truth, with_scale);
-  for (Eigen::Index i = 0; i < e.size(); ++i) {
-    EXPECT_LE(std::abs(e[i]), 4.0 * r.stddev[i])
-        << label << ": " << r.parameter_names[static_cast<std::size_t>(i)] << " error " << e[i]
-        << " stddev " << r.stddev[i];
-  }
-  EXPECT_LE(e.head<3>().norm(), kMaxRotationErrorRad) << label;
-  EXPECT_LE(e.segment<3>(3).norm(), kMaxTranslationErrorM) << label;
-  EXPECT_LE(std::abs(e[6]), kMaxTimeOffsetErrorS) << label;
-  if (with_scale) {
-    EXPECT_LE(std::abs(e[7]) / run.truth.scale, kMaxScaleErrorFraction) << label;
-  }
   std::printf("%s: rot %.3f deg, t %.1f mm, tau %.2f ms%s; %d iterations, %.2f s\n", label.c_str(),
               e.head<3>().norm() / kDeg, 1e3 * e.segment<3>(3).norm(), 1e3 * e[6],
               with_scale
@@ -120,19 +107,28 @@ INSTANTIATE_TEST_SUITE_P(ProfilesScalesResiduals, BatchAccuracyTest,
 // Mean NEES over six seeds: for a consistent covariance the sum of the six NEES is chi^2 with
 // 6 x 8 = 48 degrees of freedom, inside [25.0, 76.0] with probability 99 % (0.5 % and 99.5 %
 // quantiles), i.e. a mean NEES in [4.2, 12.7].
-TEST(BatchCalibratorTest, CovarianceIsConsistentOverSeedsHandheldDoppler) {
+// The sum of the NEES of six Doppler-residual calibrations, seeds 1..6, with unknown scale.
+template <typename ScenarioForSeed>
+double SumOfNeesOverSixSeeds(const ScenarioForSeed& scenario_for_seed) {
   double sum = 0.0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const CalibrationRun run =
-        Calibrate(MakeScenarioOptions(TrajectoryProfile::kHandheld, seed, false),
-                  Options(false, RadarResidualKind::kDoppler), seed);
-    ASSERT_TRUE(run.result.has_covariance) << run.result.message;
+        Calibrate(scenario_for_seed(seed), Options(false, RadarResidualKind::kDoppler), seed);
+    EXPECT_TRUE(run.result.has_covariance) << run.result.message;
+    if (!run.result.has_covariance) return std::nan("");
     const Eigen::VectorXd e = Error(run.result, run.truth, true);
     const double nees = e.dot(run.result.covariance.ldlt().solve(e));
     std::printf("seed %d: NEES %.2f\n", static_cast<int>(seed), nees);
     sum += nees;
   }
   std::printf("mean NEES %.2f (dimension 8)\n", sum / 6.0);
+  return sum;
+}
+
+TEST(BatchCalibratorTest, CovarianceIsConsistentOverSeedsHandheldDoppler) {
+  const double sum = SumOfNeesOverSixSeeds([](std::uint64_t seed) {
+    return MakeScenarioOptions(TrajectoryProfile::kHandheld, seed, false);
+  });
   EXPECT_GE(sum, 25.0);
   EXPECT_LE(sum, 76.0);
 }
@@ -144,22 +140,13 @@ TEST(BatchCalibratorTest, CovarianceIsConsistentOverSeedsHandheldDoppler) {
 // below the noise, so ghosts bias the answer slightly (see the README), which is not what this
 // test is about.
 TEST(BatchCalibratorTest, CovarianceIsConsistentWithPnpPoseCovariancesAgile) {
-  double sum = 0.0;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    sim::ScenarioOptions scenario_options =
-        MakeScenarioOptions(TrajectoryProfile::kAgile, 40 + seed, false);
-    scenario_options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
-    scenario_options.camera.board.corner_sigma_px = 0.4;
-    scenario_options.radar.outlier_fraction = 0.0;
-    const CalibrationRun run =
-        Calibrate(scenario_options, Options(false, RadarResidualKind::kDoppler), seed);
-    ASSERT_TRUE(run.result.has_covariance) << run.result.message;
-    const Eigen::VectorXd e = Error(run.result, run.truth, true);
-    const double nees = e.dot(run.result.covariance.ldlt().solve(e));
-    std::printf("seed %d: NEES %.2f\n", static_cast<int>(seed), nees);
-    sum += nees;
-  }
-  std::printf("mean NEES %.2f (dimension 8)\n", sum / 6.0);
+  const double sum = SumOfNeesOverSixSeeds([](std::uint64_t seed) {
+    sim::ScenarioOptions options = MakeScenarioOptions(TrajectoryProfile::kAgile, 40 + seed, false);
+    options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
+    options.camera.board.corner_sigma_px = 0.4;
+    options.radar.outlier_fraction = 0.0;
+    return options;
+  });
   EXPECT_GE(sum, 25.0);
   EXPECT_LE(sum, 76.0);
 }

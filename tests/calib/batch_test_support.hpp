@@ -2,9 +2,13 @@
 // guess, and the error of a result against the truth in the parameter order of the covariance.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
+#include <string>
 
 #include "radcal/calib/calibration_parameters.hpp"
 #include "radcal/calib/calibration_result.hpp"
@@ -63,6 +67,34 @@ inline Eigen::VectorXd Error(const CalibrationResult& result, const CalibrationP
   e[6] = result.parameters.time_offset_s - truth.time_offset_s;
   if (with_scale) e[7] = result.parameters.scale - truth.scale;
   return e;
+}
+
+// Absolute limits at the default noise (the work order's targets).
+inline constexpr double kMaxRotationErrorRad = 0.5 * std::numbers::pi / 180.0;
+inline constexpr double kMaxTranslationErrorM = 0.03;
+inline constexpr double kMaxTimeOffsetErrorS = 0.003;
+inline constexpr double kMaxScaleErrorFraction = 0.01;
+
+/// An ok result with a covariance whose every component lies within 4 reported sigma of the
+/// truth (a 4-sigma excursion of a correct Gaussian has a chance of 6e-5) and below the
+/// absolute limits.
+inline void ExpectAccurate(const CalibrationResult& r, const CalibrationParameters& truth,
+                           const std::string& label) {
+  ASSERT_EQ(r.status, CalibrationStatus::kOk) << label << ": " << r.message;
+  ASSERT_TRUE(r.has_covariance) << label;
+  const bool with_scale = r.parameter_names.size() == 8;
+  const Eigen::VectorXd e = Error(r, truth, with_scale);
+  for (Eigen::Index i = 0; i < e.size(); ++i) {
+    EXPECT_LE(std::abs(e[i]), 4.0 * r.stddev[i])
+        << label << ": " << r.parameter_names[static_cast<std::size_t>(i)] << " error " << e[i]
+        << " stddev " << r.stddev[i];
+  }
+  EXPECT_LE(e.head<3>().norm(), kMaxRotationErrorRad) << label;
+  EXPECT_LE(e.segment<3>(3).norm(), kMaxTranslationErrorM) << label;
+  EXPECT_LE(std::abs(e[6]), kMaxTimeOffsetErrorS) << label;
+  if (with_scale) {
+    EXPECT_LE(std::abs(e[7]) / truth.scale, kMaxScaleErrorFraction) << label;
+  }
 }
 
 }  // namespace radcal::calib::testing

@@ -16,6 +16,7 @@ namespace {
 using sim::MountingKind;
 using sim::TrajectoryProfile;
 using testing::Error;
+using testing::ExpectAccurate;
 using testing::MakeScenarioOptions;
 using testing::Truth;
 
@@ -25,24 +26,6 @@ CalibrationOptions Options(bool metric) {
   CalibrationOptions options;
   options.batch.metric = metric;
   return options;
-}
-
-// Every component within 4 reported sigma and the absolute limits of the batch tests.
-void ExpectAccurate(const CalibrationResult& r, const CalibrationParameters& truth) {
-  ASSERT_EQ(r.status, CalibrationStatus::kOk) << r.message;
-  ASSERT_TRUE(r.has_covariance);
-  const bool with_scale = r.parameter_names.size() == 8;
-  const Eigen::VectorXd e = Error(r, truth, with_scale);
-  for (Eigen::Index i = 0; i < e.size(); ++i) {
-    EXPECT_LE(std::abs(e[i]), 4.0 * r.stddev[i])
-        << r.parameter_names[static_cast<std::size_t>(i)] << " error " << e[i];
-  }
-  EXPECT_LE(e.head<3>().norm(), 0.5 * kDeg);
-  EXPECT_LE(e.segment<3>(3).norm(), 0.03);
-  EXPECT_LE(std::abs(e[6]), 0.003);
-  if (with_scale) {
-    EXPECT_LE(std::abs(e[7]) / truth.scale, 0.01);
-  }
 }
 
 TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
@@ -58,7 +41,7 @@ TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
 
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
-  ExpectAccurate(report.result, Truth(scenario));
+  ExpectAccurate(report.result, Truth(scenario), "");
   ASSERT_GE(progress.size(), 3u);
   EXPECT_NE(progress.front().find("closed form"), std::string::npos);
   EXPECT_NE(progress.back().find("batch: ok"), std::string::npos);
@@ -70,7 +53,7 @@ TEST(CalibrationPipelineTest, ArbitraryMountingMetricPoses) {
   const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
   const CalibrationReport report =
       Calibrate(scenario.radar_frames, scenario.camera_poses, Options(true));
-  ExpectAccurate(report.result, Truth(scenario));
+  ExpectAccurate(report.result, Truth(scenario), "");
   EXPECT_EQ(report.result.parameters.scale, 1.0);
 }
 
@@ -83,7 +66,7 @@ TEST(CalibrationPipelineTest, TwentyPercentOutliersDoNotBiasTheResult) {
   const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
   const CalibrationReport report =
       Calibrate(scenario.radar_frames, scenario.camera_poses, Options(false));
-  ExpectAccurate(report.result, Truth(scenario));
+  ExpectAccurate(report.result, Truth(scenario), "");
 }
 
 // Planar driving leaves the radar height (and more) unobservable: without a prior the answer is
@@ -122,7 +105,7 @@ TEST(CalibrationPipelineTest, AUserGuessReplacesTheClosedFormStart) {
   options.initial_guess = testing::Perturb(Truth(scenario), 5, 2.0 * kDeg, 0.02, 0.004, 0.0);
   const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kUser);
-  ExpectAccurate(report.result, Truth(scenario));
+  ExpectAccurate(report.result, Truth(scenario), "");
 }
 
 TEST(CalibrationPipelineTest, TooLittleDataFailsWithAReasonAndNoNumber) {
