@@ -1,12 +1,15 @@
-// Fiducial egomotion per 640 x 480 frame: chessboard detection + PnP (target <= 15 ms) and
-// AprilTag detection + PnP, on rendered frames, plus the cost of a frame without a target.
+// Fiducial egomotion per 640 x 480 frame: chessboard detection + PnP (target <= 15 ms), on one
+// frame and tracked along a sequence, and AprilTag detection + PnP, on rendered frames, plus the
+// cost of a frame without a target.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "radcal/fiducial/apriltag_pose_estimator.hpp"
 #include "radcal/fiducial/chessboard_pose_estimator.hpp"
+#include "radcal/fiducial/chessboard_tracker.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/render/render_scene.hpp"
 #include "radcal/render/renderer.hpp"
@@ -60,6 +63,44 @@ void BM_ChessboardPose(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ChessboardPose)->Unit(benchmark::kMillisecond);
+
+// The same board along a 30 Hz sequence (the camera sweeping 2 cm and 1 degree per frame, back
+// and forth): ChessboardTracker searches near the last board only.
+void BM_ChessboardTracked(benchmark::State& state) {
+  const camera::CameraModel camera = BenchCamera();
+  sim::CheckerboardOptions board;
+  board.squares_x = 12;
+  board.squares_y = 9;
+  board.square_size_m = 0.06;
+  fiducial::ChessboardOptions options;
+  options.inner_corners_x = 11;
+  options.inner_corners_y = 8;
+  options.square_size_m = 0.06;
+  fiducial::ChessboardTracker tracker(fiducial::ChessboardPoseEstimator(camera, options));
+  render::RenderOptions render_options;
+  render_options.noise_sigma_gray = 50.0;
+  const render::RenderScene scene =
+      render::CheckerboardScene(board, geometry::SE3<double>::Identity());
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 15; ++k) {
+    geometry::SE3<double> T_wc = BenchView(Eigen::Vector3d(0.2 + 0.02 * k, 0.21, 0.0));
+    T_wc.R = T_wc.R * geometry::ExpSO3<double>(Eigen::Vector3d(0.0, 0.0, 0.0175 * k));
+    frames.push_back(render::RenderImage(scene, camera, T_wc, render_options));
+  }
+  std::size_t frame = 0;
+  int step = 1;
+  for (auto _ : state) {
+    const fiducial::FiducialPose pose = tracker.Track(frames[frame]);
+    if (!pose.ok()) state.SkipWithError(pose.message.c_str());
+    benchmark::DoNotOptimize(pose.T_wc);
+    if (frame + 1 == frames.size()) step = -1;
+    if (frame == 0) step = 1;
+    frame = static_cast<std::size_t>(static_cast<int>(frame) + step);
+  }
+  state.counters["whole_image_searches"] =
+      static_cast<double>(tracker.counters().whole_image_searches);
+}
+BENCHMARK(BM_ChessboardTracked)->Unit(benchmark::kMillisecond);
 
 // A frame with no board: what a sequence pays while the board is out of view.
 void BM_ChessboardNotInView(benchmark::State& state) {

@@ -12,6 +12,7 @@ add_library(radcal_fiducial STATIC
   apriltag_layout.cpp
   apriltag_pose_estimator.cpp
   chessboard_pose_estimator.cpp
+  chessboard_tracker.cpp
   fiducial_status.cpp
   gray_image.cpp
   pnp_solver.cpp)

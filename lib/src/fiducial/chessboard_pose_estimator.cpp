@@ -68,7 +68,8 @@ ChessboardPoseEstimator::ChessboardPoseEstimator(const camera::CameraModel& came
 
 FiducialStatus ChessboardPoseEstimator::DetectCorners(const cv::Mat& image,
                                                       std::vector<Eigen::Vector2d>* corners_px,
-                                                      std::string* message) const {
+                                                      std::string* message,
+                                                      const cv::Rect* search_region) const {
   corners_px->clear();
   cv::Mat gray;
   if (!detail::ToGrayImage(image, solver_.camera(), &gray, message)) {
@@ -79,21 +80,29 @@ FiducialStatus ChessboardPoseEstimator::DetectCorners(const cv::Mat& image,
   int flags = cv::CALIB_CB_NORMALIZE_IMAGE;
   if (options_.exhaustive) flags |= cv::CALIB_CB_EXHAUSTIVE;
   const cv::Size pattern(nx, ny);
+  const cv::Rect region =
+      search_region ? (*search_region & cv::Rect(0, 0, gray.cols, gray.rows)) : cv::Rect();
+  const cv::Mat searched = search_region ? gray(region) : gray;
   std::vector<cv::Point2f> found;
   bool detected = false;
-  if (options_.coarse_to_fine) {
+  if (!searched.empty() && options_.coarse_to_fine) {
     cv::Mat half;
-    cv::pyrDown(gray, half);
+    cv::pyrDown(searched, half);
     detected = cv::findChessboardCornersSB(half, pattern, found, flags);
     // pyrDown's output pixel i is centred on input pixel 2 i.
     for (cv::Point2f& p : found) p *= 2.0f;
   }
-  if (!detected) detected = cv::findChessboardCornersSB(gray, pattern, found, flags);
+  if (!searched.empty() && !detected) {
+    detected = cv::findChessboardCornersSB(searched, pattern, found, flags);
+  }
   if (!detected || found.size() != board_points_w_.size()) {
     *message = "no chessboard with " + std::to_string(nx) + " x " + std::to_string(ny) +
                " inner corners fully in view";
+    if (search_region) message->append(" of the search region");
     return FiducialStatus::kNotFound;
   }
+  const cv::Point2f origin(static_cast<float>(region.x), static_cast<float>(region.y));
+  for (cv::Point2f& p : found) p += origin;
   // The refinement window must stay inside the four squares around a corner: a third of the
   // smallest spacing of neighbouring corners, between 2 and 8 px (half-widths).
   float spacing_px = std::numeric_limits<float>::max();
@@ -164,12 +173,13 @@ FiducialStatus ChessboardPoseEstimator::DetectCorners(const cv::Mat& image,
   return FiducialStatus::kOk;
 }
 
-FiducialPose ChessboardPoseEstimator::Estimate(const cv::Mat& image) const {
+FiducialPose ChessboardPoseEstimator::Estimate(const cv::Mat& image,
+                                               const cv::Rect* search_region) const {
   std::vector<Eigen::Vector2d> corners_px;
   FiducialPose pose;
-  pose.status = DetectCorners(image, &corners_px, &pose.message);
+  pose.status = DetectCorners(image, &corners_px, &pose.message, search_region);
   if (pose.status != FiducialStatus::kOk) return pose;
-  return solver_.Solve(board_points_w_, corners_px);
+  return Solve(corners_px);
 }
 
 }  // namespace radcal::fiducial

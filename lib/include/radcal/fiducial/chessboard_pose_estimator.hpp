@@ -62,13 +62,21 @@ class ChessboardPoseEstimator {
   const ChessboardOptions& options() const { return options_; }
 
   /// The inner corners [px] in the order of board_points_w(). Returns kOk, kInvalidImage or
-  /// kNotFound; on failure *message says why and *corners_px is empty.
+  /// kNotFound; on failure *message says why and *corners_px is empty. With a `search_region`
+  /// (clipped to the image) the board is searched only there, which costs in proportion to its
+  /// area; the corners are still refined on the whole image, so they are the same as a whole-image
+  /// search would give whenever the board lies inside the region with its white border.
   FiducialStatus DetectCorners(const cv::Mat& image, std::vector<Eigen::Vector2d>* corners_px,
-                               std::string* message) const;
+                               std::string* message, const cv::Rect* search_region = nullptr) const;
 
   /// The pose of the camera in the board frame. `image` is 8-bit gray, BGR or BGRA of the camera
   /// model's size; anything else is invalid_image, never a crash.
-  FiducialPose Estimate(const cv::Mat& image) const;
+  FiducialPose Estimate(const cv::Mat& image, const cv::Rect* search_region = nullptr) const;
+
+  /// The pose from given corners (the order of board_points_w()).
+  FiducialPose Solve(const std::vector<Eigen::Vector2d>& corners_px) const {
+    return solver_.Solve(board_points_w_, corners_px);
+  }
 
  private:
   ChessboardOptions options_;
