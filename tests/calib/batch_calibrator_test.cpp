@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -149,29 +148,6 @@ TEST(BatchCalibratorTest, CovarianceIsConsistentWithPnpPoseCovariancesAgile) {
   });
   EXPECT_GE(sum, 25.0);
   EXPECT_LE(sum, 76.0);
-}
-
-// The reported covariance (ceres::Covariance) and the identifiability (the Schur complement of
-// the Jacobian at the solution) are two computations of the same matrix and its inverse.
-TEST(BatchCalibratorTest, CovarianceIsTheInverseOfTheIdentifiabilityInformation) {
-  const CalibrationRun run = Calibrate(MakeScenarioOptions(TrajectoryProfile::kHandheld, 3, false),
-                                       Options(false, RadarResidualKind::kEgoVelocity), 3);
-  ASSERT_TRUE(run.result.has_covariance);
-  const IdentifiabilityOptions units;
-  Eigen::VectorXd scale(8);
-  scale << units.rotation_unit_rad, units.rotation_unit_rad, units.rotation_unit_rad,
-      units.translation_unit_m, units.translation_unit_m, units.translation_unit_m,
-      units.time_offset_unit_s, units.scale_unit_fraction * run.result.parameters.scale;
-  const Eigen::MatrixXd normalized_covariance =
-      scale.cwiseInverse().asDiagonal() * run.result.covariance * scale.cwiseInverse().asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(normalized_covariance);
-  const double largest_variance = eig.eigenvalues().maxCoeff();
-  EXPECT_NEAR(1.0 / largest_variance, run.result.identifiability.smallest_singular_value,
-              1e-6 * run.result.identifiability.smallest_singular_value);
-  EXPECT_EQ(run.result.stddev.size(), 8);
-  for (int i = 0; i < 8; ++i) {
-    EXPECT_DOUBLE_EQ(run.result.stddev[i], std::sqrt(run.result.covariance(i, i)));
-  }
 }
 
 // 20 % outliers per frame (moving objects and multipath ghosts): still unbiased, through the

@@ -1,10 +1,10 @@
 #include "radcal/calib/batch_calibrator.hpp"
 
 #include <ceres/ceres.h>
-#include <ceres/covariance.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SparseCholesky>
@@ -36,6 +36,10 @@ namespace radcal::calib {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Below this ratio of the smallest to the largest eigenvalue the information is treated as rank
+// deficient (ceres::Covariance::Options::min_reciprocal_condition_number's default).
+constexpr double kMinReciprocalConditionNumber = 1e-14;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -668,7 +672,6 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   for (std::string& name : ScaleParameterNames(estimated_scales)) {
     result.parameter_names.push_back(std::move(name));
   }
-  const Eigen::Index dim = static_cast<Eigen::Index>(result.parameter_names.size());
 
   Eigen::MatrixXd information;
   if (!MarginalInformation(problem, knot_blocks, calib_blocks, &information)) {
@@ -680,25 +683,21 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   result.identifiability =
       AnalyzeIdentifiability(information, estimated_scales, options.identifiability);
 
+  // The marginal covariance of the calibration blocks is the inverse of their marginal
+  // information (the Schur complement above is exactly the inverse of the calibration block of
+  // (J^T J)^-1), so it costs one small dense inverse instead of a second factorisation of the
+  // whole problem as ceres::Covariance would do. Rank is judged as ceres::Covariance does by
+  // default: reciprocal condition number above 1e-14.
   const Clock::time_point t_covariance = Clock::now();
-  ceres::Covariance::Options covariance_options;
-  covariance_options.num_threads = options.num_threads;
-  ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (std::size_t i = 0; i < calib_blocks.size(); ++i) {
-    for (std::size_t j = i; j < calib_blocks.size(); ++j) {
-      pairs.emplace_back(calib_blocks[i], calib_blocks[j]);
-    }
-  }
-  if (covariance.Compute(pairs, &problem)) {
-    result.covariance.resize(dim, dim);
-    std::vector<const double*> blocks(calib_blocks.begin(), calib_blocks.end());
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> cov(dim, dim);
-    if (covariance.GetCovarianceMatrixInTangentSpace(blocks, cov.data())) {
-      result.covariance = cov;
-      result.stddev = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
-      result.has_covariance = result.covariance.allFinite();
-    }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(information);
+  const double largest = eigen.eigenvalues().maxCoeff();
+  if (eigen.info() == Eigen::Success && largest > 0.0 &&
+      eigen.eigenvalues().minCoeff() > kMinReciprocalConditionNumber * largest) {
+    result.covariance = eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *
+                        eigen.eigenvectors().transpose();
+    result.covariance = (0.5 * (result.covariance + result.covariance.transpose())).eval();
+    result.stddev = result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    result.has_covariance = result.covariance.allFinite();
   }
   result.solver.covariance_time_s = SecondsSince(t_covariance);
 

@@ -33,10 +33,10 @@
 // Pipeline: validate the inputs, estimate each radar frame's ego-velocity, pre-fit the spline to
 // the poses (FitPoseSpline; its residuals also give the camera noise when it is not set), build
 // and solve the joint problem (Levenberg-Marquardt, sparse normal Cholesky), then gate: the
-// solution must be Summary::IsSolutionUsable(), the covariance of (R_cr, t_cr, tau[, s]) is
-// taken from ceres::Covariance, and identifiability (identifiability.hpp) is computed from the
-// Jacobian at the solution with the trajectory marginalised out. A window that does not identify
-// every parameter is degenerate, never ok.
+// solution must be Summary::IsSolutionUsable(), identifiability (identifiability.hpp) is
+// computed from the Jacobian at the solution with the trajectory marginalised out (a Schur
+// complement), and the covariance of (R_cr, t_cr, tau[, s]) is the inverse of that same marginal
+// information. A window that does not identify every parameter is degenerate, never ok.
 //
 // Failures (status failed, with a message that says what): invalid options; a guess with a
 // non-finite or non-rotation value, a scale <= 0 or an offset outside the window; camera poses

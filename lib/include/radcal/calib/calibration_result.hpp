@@ -5,7 +5,8 @@
 // of the parameters is not determined by the data: the numbers are shown for diagnosis, never as
 // a calibration), failed (invalid input or options, too little data, or a solver without a
 // usable solution; the message says which). The covariance is the marginal covariance of the
-// calibration parameters from ceres::Covariance, in the order of parameter_names:
+// calibration parameters (the inverse of their information with the trajectory marginalised
+// out), in the order of parameter_names:
 //   rot_x, rot_y, rot_z  rotation vector d of R_cr <- Exp(d) R_cr, camera frame [rad]
 //   t_x, t_y, t_z        t_cr [m]
 //   tau                  time offset [s]
