@@ -9,8 +9,16 @@ if(RADCAL_WERROR)
   target_compile_options(radcal_compile_options INTERFACE -Werror)
 endif()
 if(RADCAL_SANITIZE)
-  target_compile_options(radcal_compile_options INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  set(radcal_sanitizers -fsanitize=address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC's null, alignment and object-size checks triple the compile time of the Ceres/Jet
+    # translation units (batch_calibrator.cpp: 178 s -> 74 s without them), which alone would put
+    # CI over its budget. ASan still traps null and out-of-object accesses; the clang `fuzz`
+    # preset keeps the whole of -fsanitize=undefined on every parser.
+    list(APPEND radcal_sanitizers -fno-sanitize=null,alignment,object-size)
+  endif()
+  target_compile_options(radcal_compile_options INTERFACE ${radcal_sanitizers})
   target_link_options(radcal_compile_options INTERFACE -fsanitize=address,undefined)
 endif()
 
