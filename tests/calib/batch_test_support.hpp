@@ -77,9 +77,10 @@ inline constexpr double kMaxScaleErrorFraction = 0.01;
 
 /// An ok result with a covariance whose every component lies within 4 reported sigma of the
 /// truth (a 4-sigma excursion of a correct Gaussian has a chance of 6e-5) and below the
-/// absolute limits.
+/// absolute limits, which scale with the noise: `noise_factor` is the scenario's radar noise in
+/// units of the default's.
 inline void ExpectAccurate(const CalibrationResult& r, const CalibrationParameters& truth,
-                           const std::string& label) {
+                           const std::string& label, double noise_factor = 1.0) {
   ASSERT_EQ(r.status, CalibrationStatus::kOk) << label << ": " << r.message;
   ASSERT_TRUE(r.has_covariance) << label;
   const bool with_scale = r.parameter_names.size() == 8;
@@ -89,11 +90,11 @@ inline void ExpectAccurate(const CalibrationResult& r, const CalibrationParamete
         << label << ": " << r.parameter_names[static_cast<std::size_t>(i)] << " error " << e[i]
         << " stddev " << r.stddev[i];
   }
-  EXPECT_LE(e.head<3>().norm(), kMaxRotationErrorRad) << label;
-  EXPECT_LE(e.segment<3>(3).norm(), kMaxTranslationErrorM) << label;
-  EXPECT_LE(std::abs(e[6]), kMaxTimeOffsetErrorS) << label;
+  EXPECT_LE(e.head<3>().norm(), noise_factor * kMaxRotationErrorRad) << label;
+  EXPECT_LE(e.segment<3>(3).norm(), noise_factor * kMaxTranslationErrorM) << label;
+  EXPECT_LE(std::abs(e[6]), noise_factor * kMaxTimeOffsetErrorS) << label;
   if (with_scale) {
-    EXPECT_LE(std::abs(e[7]) / truth.scale, kMaxScaleErrorFraction) << label;
+    EXPECT_LE(std::abs(e[7]) / truth.scale, noise_factor * kMaxScaleErrorFraction) << label;
   }
 }
 

@@ -42,9 +42,35 @@ TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
   ExpectAccurate(report.result, Truth(scenario), "");
-  ASSERT_GE(progress.size(), 3u);
-  EXPECT_NE(progress.front().find("closed form"), std::string::npos);
+  ASSERT_GE(progress.size(), 4u);
+  EXPECT_NE(progress[0].find("Doppler noise"), std::string::npos);
+  EXPECT_NE(progress[1].find("closed form"), std::string::npos);
   EXPECT_NE(progress.back().find("batch: ok"), std::string::npos);
+}
+
+// A radar three times noisier than the options assume (0.16 against 0.05 m/s): the pipeline
+// measures the noise first, so the inlier bands and weights fit it and the covariance holds.
+// With the measurement switched off the given sigma is used as it is.
+TEST(CalibrationPipelineTest, MeasuresTheDopplerNoiseItWasNotTold) {
+  sim::ScenarioOptions scenario_options =
+      MakeScenarioOptions(TrajectoryProfile::kHandheld, 23, false);
+  scenario_options.radar.doppler_sigma_mps = 0.16;
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  CalibrationOptions options = Options(false);
+  ASSERT_EQ(options.batch.ego_velocity.doppler_sigma_mps, 0.05);
+
+  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  ASSERT_TRUE(report.doppler_noise.has_value()) << report.doppler_noise_error;
+  EXPECT_EQ(report.doppler_sigma_mps, report.doppler_noise->sigma_mps);
+  EXPECT_GT(report.doppler_sigma_mps, 0.95 * 0.16);
+  EXPECT_LT(report.doppler_sigma_mps, 1.1 * 0.16);
+  ExpectAccurate(report.result, Truth(scenario), "measured Doppler noise", 0.16 / 0.05);
+
+  options.estimate_doppler_noise = false;
+  const CalibrationReport given = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  EXPECT_FALSE(given.doppler_noise.has_value());
+  EXPECT_TRUE(given.doppler_noise_error.empty());
+  EXPECT_EQ(given.doppler_sigma_mps, 0.05);
 }
 
 TEST(CalibrationPipelineTest, ArbitraryMountingMetricPoses) {

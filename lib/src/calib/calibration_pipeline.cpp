@@ -133,49 +133,10 @@ std::string Fixed(double value, int decimals) {
   return buffer;
 }
 
-}  // namespace
-
-bool CalibrationOptions::IsValid(std::string* error) const {
-  if (!batch.IsValid(error)) return false;
-  ClosedFormOptions synced = closed_form;
-  synced.metric = batch.metric;
-  synced.time_offset_window = DurationFromSeconds(batch.time_offset_window_s);
-  if (!synced.IsValid(error)) return false;
-  if (initial_guess.has_value()) {
-    const CalibrationParameters& g = *initial_guess;
-    if (!g.T_cr.R.allFinite() || !g.T_cr.t.allFinite() || !std::isfinite(g.time_offset_s) ||
-        !(g.scale > 0.0) || !std::isfinite(g.scale)) {
-      if (error != nullptr) *error = "initial guess: non-finite values or scale <= 0";
-      return false;
-    }
-  }
-  return true;
-}
-
-const char* ToString(InitialGuessSource source) {
-  switch (source) {
-    case InitialGuessSource::kClosedForm:
-      return "closed_form";
-    case InitialGuessSource::kUser:
-      return "user";
-    case InitialGuessSource::kPrior:
-      return "prior";
-    case InitialGuessSource::kNone:
-      return "none";
-  }
-  return "?";
-}
-
-CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
-                            const std::vector<StampedPose>& camera_poses,
-                            const CalibrationOptions& options) {
-  CalibrationReport report;
-  report.result.counts.radar_frames_total = radar_frames.size();
-  if (std::string why; !options.IsValid(&why)) {
-    report.result.message = "options: " + why;
-    return report;
-  }
-
+// Stages 1-3 (see the header), with options whose Doppler sigma is final.
+CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames,
+                                     const std::vector<StampedPose>& camera_poses,
+                                     const CalibrationOptions& options, CalibrationReport report) {
   ClosedFormOptions closed_form_options = options.closed_form;
   closed_form_options.metric = options.batch.metric;
   closed_form_options.time_offset_window = DurationFromSeconds(options.batch.time_offset_window_s);
@@ -280,6 +241,70 @@ CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
                       Fixed(report.result.solver.total_time_s, 2) + " s");
 
   return report;
+}
+
+}  // namespace
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  if (!batch.IsValid(error)) return false;
+  ClosedFormOptions synced = closed_form;
+  synced.metric = batch.metric;
+  synced.time_offset_window = DurationFromSeconds(batch.time_offset_window_s);
+  if (!synced.IsValid(error)) return false;
+  if (initial_guess.has_value()) {
+    const CalibrationParameters& g = *initial_guess;
+    if (!g.T_cr.R.allFinite() || !g.T_cr.t.allFinite() || !std::isfinite(g.time_offset_s) ||
+        !(g.scale > 0.0) || !std::isfinite(g.scale)) {
+      if (error != nullptr) *error = "initial guess: non-finite values or scale <= 0";
+      return false;
+    }
+  }
+  return true;
+}
+
+const char* ToString(InitialGuessSource source) {
+  switch (source) {
+    case InitialGuessSource::kClosedForm:
+      return "closed_form";
+    case InitialGuessSource::kUser:
+      return "user";
+    case InitialGuessSource::kPrior:
+      return "prior";
+    case InitialGuessSource::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
+                            const std::vector<StampedPose>& camera_poses,
+                            const CalibrationOptions& options) {
+  CalibrationReport report;
+  report.result.counts.radar_frames_total = radar_frames.size();
+  if (std::string why; !options.IsValid(&why)) {
+    report.result.message = "options: " + why;
+    return report;
+  }
+  // Stage 0: the Doppler noise, which every later stage's inlier band and weights assume.
+  CalibrationOptions measured = options;
+  report.doppler_sigma_mps = options.batch.ego_velocity.doppler_sigma_mps;
+  if (options.estimate_doppler_noise) {
+    Result<radar::DopplerNoiseEstimate> noise = radar::EstimateDopplerNoise(
+        radar_frames, options.batch.ego_velocity, options.doppler_noise);
+    if (noise.ok()) {
+      report.doppler_noise = *noise;
+      report.doppler_sigma_mps = noise->sigma_mps;
+      measured.batch.ego_velocity.doppler_sigma_mps = noise->sigma_mps;
+      Report(options, "Doppler noise: " + Fixed(noise->sigma_mps, 3) + " m/s from " +
+                          std::to_string(noise->residuals_used) + " static points of " +
+                          std::to_string(noise->frames_used) + " frames");
+    } else {
+      report.doppler_noise_error = noise.error().message;
+      Report(options, "Doppler noise: not measured (" + noise.error().message + "), using " +
+                          Fixed(report.doppler_sigma_mps, 3) + " m/s");
+    }
+  }
+  return CalibrateWithNoise(radar_frames, camera_poses, measured, std::move(report));
 }
 
 }  // namespace radcal::calib

@@ -1,5 +1,6 @@
 # radcal_radar: robust radar ego-velocity from the Doppler of the static world.
 add_library(radcal_radar STATIC
+  doppler_noise_estimator.cpp
   ego_velocity_estimator.cpp
   ego_velocity_options.cpp
   ego_velocity_status.cpp)

@@ -4,6 +4,9 @@
 // The batch problem (CalibrateBatch) is non-convex in R_cr and tau and needs a start inside its
 // basin; a radar mounted facing backwards is far outside any default. So the pipeline runs in
 // stages, each starting the next:
+//   0. the Doppler noise of the recording (radar/doppler_noise_estimator.hpp), unless the options
+//      fix it: every later stage separates static points from moving ones with a band of k sigma
+//      and weights by the residual spread, so a sigma far from the truth biases them all;
 //   1. per-frame radar ego-velocity (RANSAC on Doppler) and a smoothing spline of the camera poses;
 //   2. the closed form of METHOD.md: linear in A = R_cr / s and b = t_cr / s on a grid of tau, A
 //      projected onto (1/s) SO(3), then refined (SolveClosedForm);
@@ -32,6 +35,7 @@
 #include "radcal/calib/closed_form_result.hpp"
 #include "radcal/core/radar_frame.hpp"
 #include "radcal/core/stamped_pose.hpp"
+#include "radcal/radar/doppler_noise_estimator.hpp"
 
 namespace radcal::calib {
 
@@ -41,6 +45,12 @@ struct CalibrationOptions {
   BatchCalibrationOptions batch;
   /// The closed form's own knobs (tau grid step, robust weights, degeneracy thresholds).
   ClosedFormOptions closed_form;
+  /// Measure the Doppler noise (stage 0) and use it for batch.ego_velocity.doppler_sigma_mps.
+  /// False: use batch.ego_velocity.doppler_sigma_mps as given (a radar whose noise is known).
+  /// When the recording cannot tell (too few moving frames), the given value is used and the
+  /// report says why.
+  bool estimate_doppler_noise = true;
+  radar::DopplerNoiseOptions doppler_noise;
   /// Optional start for the batch problem instead of the closed form.
   std::optional<CalibrationParameters> initial_guess;
   /// Called with a one-line message at each stage (for progress on a terminal); may be empty.
@@ -63,6 +73,11 @@ struct CalibrationReport {
   std::string closed_form_error;
   InitialGuessSource initial_guess_source = InitialGuessSource::kNone;
   CalibrationParameters initial_guess;
+  /// The Doppler sigma every stage used [m/s], and the measurement it came from (empty when it
+  /// was given, or when measuring failed: then doppler_noise_error says why).
+  double doppler_sigma_mps = 0.0;
+  std::optional<radar::DopplerNoiseEstimate> doppler_noise;
+  std::string doppler_noise_error;
 };
 
 /// Never throws and never returns a number on bad input: malformed or too-short data give
