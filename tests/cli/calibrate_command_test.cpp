@@ -121,6 +121,11 @@ TEST_F(CalibrateCommand, RecoversTheSimulatedTruthAndWritesTheDocumentedFields) 
   EXPECT_EQ(result["initialisation"]["source"], "closed_form");
   EXPECT_GT(result["counts"]["detections_used"].get<int>(), 1000);
   EXPECT_EQ(result["counts"]["camera_poses_used"].get<int>(), 600);
+  // The simulator's Doppler noise is 0.05 m/s; its angle noise adds a little at handheld speeds.
+  EXPECT_TRUE(result["radar_noise"]["measured"].get<bool>());
+  EXPECT_GT(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.95 * 0.05);
+  EXPECT_LT(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.06);
+  EXPECT_GT(result["radar_noise"]["residuals_used"].get<int>(), 1000);
 }
 
 // The CAN-FD log holds the same frames as the CSV (the simulator quantises both alike), so the
@@ -144,7 +149,8 @@ TEST_F(CalibrateCommand, FromToWindowAndEgoVelocityResidual) {
   std::string output;
   const fs::path out = Path("window.json");
   ASSERT_EQ(RunRadcal("calibrate --quiet " + Inputs() +
-                          " --from 2 --to 17 --residual ego-velocity --knot-spacing 0.15 --out " +
+                          " --from 2 --to 17 --residual ego-velocity --knot-spacing 0.15 "
+                          "--doppler-sigma 0.06 --out " +
                           out.string(),
                       &output),
             0)
@@ -156,6 +162,8 @@ TEST_F(CalibrateCommand, FromToWindowAndEgoVelocityResidual) {
   EXPECT_EQ(result["settings"]["radar_residual"], "ego_velocity");
   EXPECT_DOUBLE_EQ(result["settings"]["knot_spacing_s"].get<double>(), 0.15);
   EXPECT_LE(result["counts"]["camera_poses_used"].get<int>(), 452);
+  EXPECT_FALSE(result["radar_noise"]["measured"].get<bool>());
+  EXPECT_DOUBLE_EQ(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.06);
 }
 
 TEST_F(CalibrateCommand, TooShortAWindowFailsWithExitCode4AndNoNumbers) {

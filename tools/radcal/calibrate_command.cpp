@@ -163,6 +163,8 @@ int RunCalibrate(const Arguments& args) {
       {"--time-offset-window", "S", "search the time offset in [-S, S] (default 0.25)"},
       {"--knot-spacing", "S", "B-spline knot spacing (default 0.1)"},
       {"--residual", "KIND", "doppler | ego-velocity: the radar residual (default doppler)"},
+      {"--doppler-sigma", "MPS",
+       "the radar's Doppler noise [m/s]; default: measured from the recording"},
       {"--prior", "FILE",
        "extrinsic prior (T_cam_radar JSON, e.g. a result.json or a CAD value; optional "
        "prior_sigma {rotation_deg, translation_m}, default 30 deg, 0.1 m)"},
@@ -196,8 +198,10 @@ int RunCalibrate(const Arguments& args) {
   const auto to_s = command_line.Double("--to", std::numeric_limits<double>::infinity(), 0.0,
                                         std::numeric_limits<double>::infinity());
   const auto camera_topic = command_line.String("--camera-topic", "");
-  if (const Error* error = FirstError(radar_path, camera_path, out, log_options, window_s,
-                                      knot_spacing_s, residual, from_s, to_s, camera_topic))
+  const auto doppler_sigma = command_line.Double("--doppler-sigma", 0.05, 1e-4, 10.0);
+  if (const Error* error =
+          FirstError(radar_path, camera_path, out, log_options, window_s, knot_spacing_s, residual,
+                     from_s, to_s, camera_topic, doppler_sigma))
     return UsageFailure(*error);
   const bool is_bag =
       camera_path->size() > 4 && camera_path->compare(camera_path->size() - 4, 4, ".bag") == 0;
@@ -222,6 +226,8 @@ int RunCalibrate(const Arguments& args) {
   options.batch.knot_spacing = DurationFromSeconds(*knot_spacing_s);
   options.batch.radar_residual = *residual == "doppler" ? calib::RadarResidualKind::kDoppler
                                                         : calib::RadarResidualKind::kEgoVelocity;
+  options.estimate_doppler_noise = !command_line.Has("--doppler-sigma");
+  options.batch.ego_velocity.doppler_sigma_mps = *doppler_sigma;
   const Progress progress(!command_line.Has("--quiet"));
   options.progress = progress;
 
@@ -323,6 +329,10 @@ int RunCalibrate(const Arguments& args) {
       "camera poses %zu used / %zu rejected\n",
       r.counts.radar_frames_used, r.counts.radar_frames_rejected, r.counts.detections_used,
       r.counts.detections_rejected, r.counts.camera_poses_used, r.counts.camera_poses_rejected);
+  std::printf("radar Doppler noise: %.3f m/s (%s)\n", report.doppler_sigma_mps,
+              report.doppler_noise             ? "measured"
+              : options.estimate_doppler_noise ? "given: could not be measured"
+                                               : "given");
   std::printf("wrote %s\n", out->c_str());
   return ExitCodeOf(r.status);
 }

@@ -241,6 +241,15 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
     initialisation["closed_form_error"] = report.closed_form_error;
   }
   out["initialisation"] = initialisation;
+  json radar_noise = {{"doppler_sigma_mps", report.doppler_sigma_mps},
+                      {"measured", report.doppler_noise.has_value()}};
+  if (report.doppler_noise) {
+    radar_noise["frames_used"] = report.doppler_noise->frames_used;
+    radar_noise["residuals_used"] = report.doppler_noise->residuals_used;
+  } else if (!report.doppler_noise_error.empty()) {
+    radar_noise["error"] = report.doppler_noise_error;
+  }
+  out["radar_noise"] = radar_noise;
   out["settings"] = {{"radar_residual", calib::ToString(options.batch.radar_residual)},
                      {"knot_spacing_s", ToSeconds(options.batch.knot_spacing)},
                      {"time_offset_window_s", options.batch.time_offset_window_s},
