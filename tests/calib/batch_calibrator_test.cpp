@@ -175,6 +175,40 @@ TEST(BatchCalibratorTest, TwentyPercentOutliersDoNotBias) {
             run.result.counts.detections_used / 10);
 }
 
+// The camera loses the board for 2 s (no poses from 10 s to 12 s): the radar frames whose camera
+// time falls in the gap are left out and counted, the rest calibrates as before. A 10 Hz camera's
+// regular 100 ms spacing is not a gap.
+TEST(BatchCalibratorTest, RadarFramesInACameraGapAreLeftOut) {
+  const sim::ScenarioOptions scenario_options =
+      MakeScenarioOptions(TrajectoryProfile::kHandheld, 8, false);
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  const CalibrationParameters truth = Truth(scenario);
+  const CalibrationParameters guess = Perturb(truth, 1008, 3.0 * kDeg, 0.03, 0.005, 0.03);
+  const BatchCalibrationOptions options = Options(false, RadarResidualKind::kDoppler);
+
+  const Timestamp gap_begin = scenario.rig.start() + DurationFromSeconds(10.0);
+  const Timestamp gap_end = scenario.rig.start() + DurationFromSeconds(12.0);
+  std::vector<StampedPose> with_gap;
+  for (const StampedPose& pose : scenario.camera_poses) {
+    if (pose.stamp < gap_begin || pose.stamp >= gap_end) with_gap.push_back(pose);
+  }
+  const CalibrationResult r = CalibrateBatch(scenario.radar_frames, with_gap, guess, options);
+  // Camera time t + tau in [10 s, 12 s) plus one camera period on either side: 2 s of 20 Hz frames.
+  EXPECT_NEAR(static_cast<double>(r.counts.radar_frames_in_camera_gaps), 2.0 * 20.0, 3.0);
+  ExpectAccurate({r, truth}, "2 s camera gap");
+
+  const CalibrationResult full =
+      CalibrateBatch(scenario.radar_frames, scenario.camera_poses, guess, options);
+  EXPECT_EQ(full.counts.radar_frames_in_camera_gaps, 0u);
+  std::vector<StampedPose> ten_hz;
+  for (std::size_t i = 0; i < scenario.camera_poses.size(); i += 3) {
+    ten_hz.push_back(scenario.camera_poses[i]);
+  }
+  EXPECT_EQ(CalibrateBatch(scenario.radar_frames, ten_hz, guess, options)
+                .counts.radar_frames_in_camera_gaps,
+            0u);
+}
+
 // A car that only yaws on a plane cannot see the lever arm along its yaw axis (camera y): without
 // a prior the window is degenerate and says so; with the thesis' prior (10 cm, 30 deg) it is
 // usable, and that axis carries the prior's uncertainty. Exact camera poses: pose noise makes the

@@ -37,6 +37,9 @@ bool BatchCalibrationOptions::IsValid(std::string* error) const {
   if (!PositiveFinite(time_offset_window_s)) {
     return Fail(error, "time_offset_window_s must be finite and > 0");
   }
+  if (!PositiveFinite(max_camera_gap_s)) {
+    return Fail(error, "max_camera_gap_s must be finite and > 0");
+  }
   std::string inner;
   if (!ego_velocity.IsValid(&inner)) return Fail(error, "ego_velocity." + inner);
   if (!PositiveFinite(ego_velocity_huber_sigmas)) {

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
@@ -94,6 +95,20 @@ double Median(std::vector<double> values) {
   const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
   std::nth_element(values.begin(), mid, values.end());
   return *mid;
+}
+
+// True if camera time `t` lies between two poses of the segment at most `max_gap` apart (or on
+// a pose).
+bool CameraSeesTime(const std::vector<StampedPose>& poses, const CameraSegment& run, Timestamp t,
+                    Duration max_gap) {
+  const auto begin = poses.begin() + static_cast<std::ptrdiff_t>(run.begin);
+  const auto end = poses.begin() + static_cast<std::ptrdiff_t>(run.end);
+  const auto next = std::lower_bound(
+      begin, end, t, [](const StampedPose& pose, Timestamp time) { return pose.stamp < time; });
+  if (next == end) return false;
+  if (next->stamp == t) return true;
+  if (next == begin) return false;
+  return next->stamp - std::prev(next)->stamp <= max_gap;
 }
 
 // The radar residual blocks of the problem, kept for the statistics at the solution.
@@ -461,6 +476,8 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   }
 
   // --- Radar residuals ----------------------------------------------------------------------
+  const Duration tau_start = DurationFromSeconds(initial_guess.time_offset_s);
+  const Duration max_camera_gap = DurationFromSeconds(options.max_camera_gap_s);
   const Timestamp first_begin = segments.front().fit.rotation.t0();
   const Timestamp last_end = segments.back().fit.rotation.end_time();
   std::vector<RadarBlock> radar_blocks;
@@ -476,6 +493,12 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
           frame.stamp < last_end) {
         ++result.counts.radar_frames_between_segments;
       }
+      ++result.counts.radar_frames_rejected;
+      result.counts.detections_rejected += frame.points.size();
+      continue;
+    }
+    if (!CameraSeesTime(camera_poses, owner->run, frame.stamp + tau_start, max_camera_gap)) {
+      ++result.counts.radar_frames_in_camera_gaps;
       ++result.counts.radar_frames_rejected;
       result.counts.detections_rejected += frame.points.size();
       continue;

@@ -58,6 +58,11 @@ struct BatchCalibrationOptions {
   double time_offset_window_s = 0.25;
   /// Metric camera egomotion: the scale is fixed to 1.
   bool metric = false;
+  /// A radar frame whose camera time t + tau (tau of the start) lies between two camera poses
+  /// more than this apart is not used [s]: there the trajectory is the smoothness prior's guess,
+  /// and a residual on it would make the covariance count information the camera never gave (a
+  /// board out of view, a tracker that paused). Regular gaps of a 10 Hz camera are far shorter.
+  double max_camera_gap_s = 0.3;
 
   RadarResidualKind radar_residual = RadarResidualKind::kDoppler;
   /// Per-frame ego-velocity estimation (used by both residuals: the ego-velocity residual uses

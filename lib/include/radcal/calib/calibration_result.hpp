@@ -53,6 +53,9 @@ struct DataCounts {
   /// Of the rejected: frames with an estimate whose t +- window falls between the segments (in a
   /// gap, or across the boundary of two), within the span of the first and last segment kept.
   std::size_t radar_frames_between_segments = 0;
+  /// Of the rejected: frames whose camera time falls in a gap between camera poses longer than
+  /// BatchCalibrationOptions::max_camera_gap_s, inside a segment.
+  std::size_t radar_frames_in_camera_gaps = 0;
   /// Detections of the used frames in the radar residuals, and those left out (outliers of the
   /// frame's ego-velocity fit and gated points).
   std::size_t detections_used = 0;
