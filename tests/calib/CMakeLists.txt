@@ -1,6 +1,7 @@
 # tests for radcal_calib: the initialisation (camera velocity, closed form).
 radcal_add_test(radcal_calib_init_test
   SOURCES camera_velocity_test.cpp closed_form_calibration_test.cpp closed_form_options_test.cpp
+          motion_excitation_test.cpp
   LIBS radcal_calib radcal_radar radcal_sim)
 # tests for the batch problem from an initial guess.
 radcal_add_test(radcal_calib_batch_test

@@ -2,6 +2,7 @@
 # the batch problem adds its sources beside the initialisation without touching these lines.
 add_library(radcal_calib STATIC)
 target_sources(radcal_calib PRIVATE camera_velocity.cpp)
+target_sources(radcal_calib PRIVATE motion_excitation.cpp)
 target_sources(radcal_calib PRIVATE closed_form_options.cpp)
 target_sources(radcal_calib PRIVATE closed_form_result.cpp)
 target_sources(radcal_calib PRIVATE closed_form_calibration.cpp)

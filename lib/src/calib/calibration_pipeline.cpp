@@ -14,6 +14,7 @@
 #include "radcal/calib/camera_segment.hpp"
 #include "radcal/calib/camera_velocity.hpp"
 #include "radcal/calib/closed_form_calibration.hpp"
+#include "radcal/calib/motion_excitation.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
 namespace radcal::calib {
@@ -186,10 +187,31 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
     Report(options, "closed form: no answer (" + report.closed_form_error + ")");
   }
 
-  // The start of the batch problem, in order of trust: the user's guess, a non-degenerate closed
-  // form, the prior's extrinsic with the closed form's tau and scale where it has them.
-  const bool closed_form_usable =
-      report.closed_form.has_value() && report.closed_form->status != ClosedFormStatus::kDegenerate;
+  // The start of the batch problem, in order of trust: the user's guess, a closed form that
+  // determines the lever arm, the prior's extrinsic with the closed form's tau and scale where it
+  // has them.
+  //
+  // The closed form's degeneracy thresholds say whether its answer is a good enough start, not
+  // whether the window can be calibrated: rotation, scale or offset above them come from slow
+  // translation under camera pose noise, which the linear model takes as noise in its regressors.
+  // So a degenerate closed form still starts the batch when the motion itself can show the
+  // extrinsic (motion_excitation.hpp: two rotation axes, a varying direction of travel); the batch
+  // models the pose noise and its identifiability decides. Without that motion (a planar car) the
+  // batch would count the spline's noise wobble as excitation, and the window is degenerate.
+  // Measured: agile motion at 0.4 px corner noise, closed-form rotation sigma ~3 deg and scale
+  // sigma ~5 %, then every batch ok with mean NEES 7-9; the simulated car degenerate every time.
+  std::optional<MotionExcitation> excitation;
+  if (report.closed_form.has_value() &&
+      report.closed_form->status == ClosedFormStatus::kDegenerate && camera.ok()) {
+    excitation = MeasureMotionExcitation(*camera);
+  }
+  const bool closed_form_usable = report.closed_form.has_value() &&
+                                  (report.closed_form->status != ClosedFormStatus::kDegenerate ||
+                                   (excitation.has_value() && excitation->Sufficient()));
+  if (closed_form_usable && excitation.has_value()) {
+    Report(options, "closed form: " + report.closed_form->degeneracy.description +
+                        "; the motion can show the extrinsic, so the batch decides");
+  }
   if (options.initial_guess.has_value()) {
     report.initial_guess_source = InitialGuessSource::kUser;
     report.initial_guess = *options.initial_guess;
@@ -211,6 +233,8 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
     report.result.parameters = ParametersOf(cf);
     report.result.message =
         "the motion does not excite every parameter: " + cf.degeneracy.description +
+        (excitation.has_value() && !excitation->description.empty() ? "; " + excitation->description
+                                                                    : std::string()) +
         " (give a prior with --prior, or record more varied motion)";
     report.result.counts.radar_frames_used = cf.frames_used;
     report.result.counts.radar_frames_rejected = cf.frames_rejected;

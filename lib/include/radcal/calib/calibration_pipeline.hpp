@@ -17,9 +17,12 @@
 // velocity with R_cr, t_cr and tau fixed (s v_c = R_cr v_r - omega_c x t_cr, linear in s alone,
 // one chi^2 outlier pass); then the joint batch over all segments. Poses whose segments overlap in
 // time or interleave fail before anything runs (camera_segment.hpp).
-// A user-supplied guess replaces stage 2 (the closed form still runs, for the report). An
-// extrinsic prior is a guess too when the closed form finds the window degenerate: that is the
-// vehicle case, where planar motion leaves the radar height unobservable and the prior fills it.
+// A closed form that finds the window degenerate still starts stage 3 when the motion itself can
+// show the extrinsic (motion_excitation.hpp): its thresholds judge the start, and slow translation
+// under pose noise trips them where the batch problem does fine. A user-supplied guess replaces
+// stage 2 (the closed form still runs, for the report). An extrinsic prior is a guess too when
+// the window is degenerate: that is the vehicle case, where planar motion leaves the radar height
+// unobservable and the prior fills it.
 #pragma once
 
 #include <functional>
