@@ -153,8 +153,10 @@ TEST(SegmentedCalibrationTest, PipelineNeedsNoGuessForSegments) {
   for (const SegmentScale& start : report.initial_guess.segment_scales) {
     EXPECT_NEAR(start.scale / *s.truth.ScaleOf(start.segment), 1.0, 0.05) << start.segment;
   }
-  EXPECT_NE(progress.front().find("(camera segment 0, the longest of 3)"), std::string::npos)
-      << progress.front();
+  // The first line is the Doppler noise; the closed form's comes next.
+  ASSERT_GE(progress.size(), 2u);
+  EXPECT_NE(progress[1].find("(camera segment 0, the longest of 3)"), std::string::npos)
+      << progress[1];
   ExpectAccurate(report.result, s.truth, "three segments, pipeline");
 }
 
