@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <opencv2/core.hpp>
@@ -197,6 +198,36 @@ class CameraPosesCommand : public ::testing::Test {
     return errors;
   }
 
+  struct CovarianceRange {
+    double min_rotation_sigma_rad = std::numeric_limits<double>::infinity();
+    double max_rotation_sigma_rad = 0.0;
+    double min_position_sigma_m = std::numeric_limits<double>::infinity();
+    double max_position_sigma_m = 0.0;
+  };
+
+  // Every pose has a covariance whose standard deviations are of the size PnP on this board can
+  // give. The floor: ~0.01 px of corner noise over 88 corners spread r ~ 0.21 m at 1.2 m and
+  // f = 500 px pins the best direction (rotation about the optical axis) to
+  // 0.01 * 1.2 / (500 * 0.21 * sqrt(88)) ~ 1.2e-5 rad, and the depth to about as many metres.
+  // The ceiling: the poses are within 0.18 deg (3e-3 rad) and 4.5 mm of the truth, so no sigma
+  // can honestly reach 1e-2 rad or 1 cm; a covariance in degrees or without the pixel variance
+  // (sigma^2 = 1 px^2, ~30 times too large) would.
+  static CovarianceRange CheckCovariances(const std::vector<StampedPose>& poses) {
+    CovarianceRange range;
+    for (const StampedPose& pose : poses) {
+      EXPECT_TRUE(pose.covariance.has_value()) << io::FormatDecimalSeconds(pose.stamp);
+      if (!pose.covariance) continue;
+      for (int k = 0; k < 6; ++k) {
+        const double sigma = std::sqrt((*pose.covariance)(k, k));
+        double& low = k < 3 ? range.min_rotation_sigma_rad : range.min_position_sigma_m;
+        double& high = k < 3 ? range.max_rotation_sigma_rad : range.max_position_sigma_m;
+        low = std::min(low, sigma);
+        high = std::max(high, sigma);
+      }
+    }
+    return range;
+  }
+
   static testing::TempFolder* folder_;
   static camera::CameraModel* camera_;
   static std::vector<geometry::SE3<double>>* truth_;
@@ -224,12 +255,28 @@ TEST_F(CameraPosesCommand, ChessboardFolderGivesMetricPosesAndCountsWhatIsLeftOu
   const Result<std::vector<StampedPose>> poses = io::ReadTumPoses(out);
   ASSERT_TRUE(poses.ok()) << poses.error().message;
   ASSERT_GT(poses->size(), truth_->size() / 2) << output;
-  EXPECT_EQ(ReadAll(out).find('#'), std::string::npos) << "metric poses carry no segment markers";
+  const std::string text = ReadAll(out);
+  EXPECT_EQ(text.find("# segment"), std::string::npos) << "metric poses carry no segment markers";
   const PoseErrors errors = CheckPoses(*poses, Duration(0));
   std::printf("chessboard folder: %zu/%zu poses, RMS %.4f deg %.3f mm, max %.4f deg %.3f mm\n",
               poses->size(), truth_->size(), errors.rms_rotation_deg,
               1e3 * errors.rms_translation_m, errors.max_rotation_deg,
               1e3 * errors.max_translation_m);
+  // Every pose carries the PnP covariance through the file, one line each.
+  std::size_t covariance_lines = 0;
+  for (std::size_t at = text.find("\n# covariance "); at != std::string::npos;
+       at = text.find("\n# covariance ", at + 1)) {
+    ++covariance_lines;
+  }
+  EXPECT_EQ(covariance_lines, poses->size());
+  const CovarianceRange range = CheckCovariances(*poses);
+  std::printf("chessboard folder: rotation sigma %.2e..%.2e rad, position sigma %.2e..%.2e m\n",
+              range.min_rotation_sigma_rad, range.max_rotation_sigma_rad,
+              range.min_position_sigma_m, range.max_position_sigma_m);
+  EXPECT_GT(range.min_rotation_sigma_rad, 1e-5);
+  EXPECT_LT(range.max_rotation_sigma_rad, 1e-2);
+  EXPECT_GT(range.min_position_sigma_m, 1e-5);
+  EXPECT_LT(range.max_position_sigma_m, 1e-2);
   EXPECT_LT(errors.rms_rotation_deg, 0.06);
   EXPECT_LT(errors.rms_translation_m, 1.5e-3);
   EXPECT_LT(errors.max_rotation_deg, 0.18);

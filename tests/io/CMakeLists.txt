@@ -24,7 +24,17 @@ file(WRITE ${seed_dir}/poses_segments.tum
   "# segment 1\n"
   "1700000000.033333333 0 0 0 0 0 0 1\n"
   "1700000000.066666667 0.5 0 0 0 0 0 1\n")
+file(WRITE ${seed_dir}/poses_covariance.tum
+  "# segment 0\n"
+  "1700000000.000000000 1 2 3 0 0 0 1\n"
+  "# covariance 1e-06 0 0 2.5e-07 0 0 1e-06 0 0 0 0 1.0000000000000002e-06 0 0 0 4e-06 0 0 "
+  "4e-06 -1.25e-07 9e-06\n"
+  "1700000000.033333333 1.5 -2 0.25 0.5 0.5 0.5 0.5\n"
+  "# segment 1\n"
+  "1700000000.066666667 0 0 0 0 0 0 1\r\n"
+  "#covariance 1 0 0 0 0 0 1 0 0 0 0 1 0 0 0 1 0 0 1 0 1\r\n")
 radcal_add_fuzzer(text_formats
   SOURCES text_format_fuzz.cpp
   LIBS radcal_io
-  SEEDS ${seed_dir}/radar.csv ${seed_dir}/poses.tum ${seed_dir}/poses_segments.tum)
+  SEEDS ${seed_dir}/radar.csv ${seed_dir}/poses.tum ${seed_dir}/poses_segments.tum
+        ${seed_dir}/poses_covariance.tum)

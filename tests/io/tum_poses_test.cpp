@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -333,6 +335,272 @@ TEST(TumPoses, WriterRefusesWhatTheReaderWouldReject) {
   const Status status = WriteTumPoses(folder.path() / "bad.txt", poses);
   ASSERT_FALSE(status.ok());
   EXPECT_TRUE(folder.Entries().empty());
+}
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// A random symmetric positive definite 6 x 6 matrix, A A^T plus a small diagonal, with entries
+// that need all 17 significant digits; made exactly symmetric (A A^T in double need not be).
+Matrix6d RandomCovariance(std::mt19937_64& random) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Matrix6d A;
+  for (int k = 0; k < 36; ++k) A(k) = gauss(random);
+  Matrix6d covariance = 1e-4 * A * A.transpose() + 1e-8 * Matrix6d::Identity();
+  for (int row = 0; row < 6; ++row) {
+    for (int col = 0; col < row; ++col) covariance(row, col) = covariance(col, row);
+  }
+  return covariance;
+}
+
+void ExpectBitIdentical(const Matrix6d& expected, const Matrix6d& actual) {
+  for (int row = 0; row < 6; ++row) {
+    for (int col = 0; col < 6; ++col) {
+      SCOPED_TRACE(std::to_string(row) + "," + std::to_string(col));
+      ExpectBitIdentical(expected(row, col), actual(row, col), "covariance");
+    }
+  }
+}
+
+// Three segments (SegmentedTrajectory) where only some poses have a covariance: the first pose
+// of a segment, poses in the middle, the last pose, and runs without.
+std::vector<StampedPose> SegmentedTrajectoryWithSomeCovariances() {
+  std::vector<StampedPose> poses = SegmentedTrajectory();
+  std::mt19937_64 random(7);
+  for (const std::size_t i : {0u, 2u, 3u, 5u, 8u}) poses[i].covariance = RandomCovariance(random);
+  // Values at the ends of the double range in an entry that leaves the matrix positive definite.
+  (*poses[0].covariance)(0, 5) = (*poses[0].covariance)(5, 0) = 5e-324;
+  (*poses[2].covariance)(1, 4) = (*poses[2].covariance)(4, 1) = -0.0;
+  return poses;
+}
+
+// Entries c_ij = 10 i + j off the diagonal and 1000 + i on it (diagonally dominant, so positive
+// definite): their order in the line shows the upper triangle row by row.
+Matrix6d NumberedCovariance() {
+  Matrix6d covariance;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = 0; col < 6; ++col) {
+      covariance(row, col) =
+          row == col ? 1000.0 + row : 10.0 * std::min(row, col) + std::max(row, col);
+    }
+  }
+  return covariance;
+}
+constexpr const char* kNumberedCovarianceLine =
+    "# covariance 1000 1 2 3 4 5 1001 12 13 14 15 1002 23 24 25 1003 34 35 1004 45 1005";
+
+TEST(TumPoses, CovarianceLineFollowsItsPoseWithTheUpperTriangleRowByRow) {
+  std::vector<StampedPose> poses(2);
+  poses[0].stamp = Timestamp(1'000'000'000);
+  poses[0].covariance = NumberedCovariance();
+  poses[1].stamp = Timestamp(2'000'000'000);
+  const Result<std::string> text = FormatTumPoses(poses);
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  EXPECT_EQ(*text, std::string("1.000000000 0 0 0 0 0 0 1\n") + kNumberedCovarianceLine +
+                       "\n2.000000000 0 0 0 0 0 0 1\n");
+
+  const Result<std::vector<StampedPose>> read = ReadText(*text);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), 2u);
+  ASSERT_TRUE((*read)[0].covariance.has_value());
+  EXPECT_EQ(*(*read)[0].covariance, NumberedCovariance());  // the lower triangle mirrored
+  EXPECT_FALSE((*read)[1].covariance.has_value());
+}
+
+TEST(TumPoses, CovariancesSurviveAFileRoundTripBitExactWithSegments) {
+  TempFolder folder;
+  const auto path = folder.path() / "poses.tum";
+  const std::vector<StampedPose> poses = SegmentedTrajectoryWithSomeCovariances();
+  ASSERT_TRUE(WriteTumPoses(path, poses).ok());
+  const Result<std::vector<StampedPose>> read = ReadTumPoses(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    SCOPED_TRACE(i);
+    const StampedPose& pose = (*read)[i];
+    EXPECT_EQ(pose.stamp, poses[i].stamp);
+    EXPECT_EQ(pose.segment, poses[i].segment);
+    EXPECT_EQ(pose.p_world_body, poses[i].p_world_body);
+    EXPECT_EQ(pose.q_world_body.coeffs(), poses[i].q_world_body.coeffs());
+    ASSERT_EQ(pose.covariance.has_value(), poses[i].covariance.has_value());
+    if (pose.covariance) ExpectBitIdentical(*poses[i].covariance, *pose.covariance);
+  }
+}
+
+TEST(TumPoses, CovarianceLinesAddNothingElseToTheText) {
+  const std::vector<StampedPose> with = SegmentedTrajectoryWithSomeCovariances();
+  const std::vector<StampedPose> without = SegmentedTrajectory();
+  const Result<std::string> text_with = FormatTumPoses(with);
+  const Result<std::string> text_without = FormatTumPoses(without);
+  ASSERT_TRUE(text_with.ok()) << text_with.error().message;
+  ASSERT_TRUE(text_without.ok()) << text_without.error().message;
+  EXPECT_EQ(text_without->find("covariance"), std::string::npos);
+  // Each covariance line directly after the line of its pose; without them the text is the
+  // plain one, byte for byte.
+  std::istringstream lines(*text_with);
+  std::string stripped;
+  std::vector<std::size_t> poses_with_covariance;
+  std::size_t pose_lines = 0;
+  bool previous_is_pose = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("# covariance ")) {
+      EXPECT_TRUE(previous_is_pose) << line;
+      poses_with_covariance.push_back(pose_lines - 1);
+      previous_is_pose = false;
+      continue;
+    }
+    previous_is_pose = !line.starts_with("#");
+    if (previous_is_pose) ++pose_lines;
+    stripped += line + "\n";
+  }
+  EXPECT_EQ(poses_with_covariance, (std::vector<std::size_t>{0, 2, 3, 5, 8}));
+  EXPECT_EQ(stripped, *text_without);
+}
+
+TEST(TumPoses, ReaderTakesCovarianceLinesWithBlanksTabsAndCrlfAndIgnoresOtherComments) {
+  const std::string entries = std::string(kNumberedCovarianceLine).substr(13);
+  const Result<std::vector<StampedPose>> read = ReadText(
+      "# a covariance follows its pose\n"
+      "1 0 0 0 0 0 0 1\n"
+      "  #\tcovariance  " +
+      entries +
+      " \r\n"
+      "2 0 0 0 0 0 0 1\n"
+      "# covariances are optional\n"
+      "3 0 0 0 0 0 0 1\n"
+      "#covariance " +
+      entries);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->size(), 3u);
+  ASSERT_TRUE((*read)[0].covariance.has_value());
+  EXPECT_EQ(*(*read)[0].covariance, NumberedCovariance());
+  EXPECT_FALSE((*read)[1].covariance.has_value());
+  ASSERT_TRUE((*read)[2].covariance.has_value());
+  EXPECT_EQ(*(*read)[2].covariance, NumberedCovariance());
+}
+
+// "# covariance" and `count` entries of the identity's upper triangle, optionally with one entry
+// (its index in the line) replaced by `replacement`.
+std::string IdentityCovarianceLine(std::size_t count, std::size_t replaced_index = 99,
+                                   const std::string& replacement = "") {
+  std::string line = "# covariance";
+  std::size_t k = 0;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = row; col < 6; ++col, ++k) {
+      if (k == count) return line + "\n";
+      line += ' ';
+      line += k == replaced_index ? replacement : (row == col ? "1" : "0");
+    }
+  }
+  for (; k < count; ++k) line += " 0";
+  return line + "\n";
+}
+
+TEST(TumPoses, RejectsMalformedCovarianceLinesWithTheLine) {
+  const std::string kPose = "1.0 0 0 0 0 0 0 1\n";
+  const std::string kCovariance = IdentityCovarianceLine(21);
+  const std::string kCount =
+      "expected a covariance line '# covariance c00 c01 ... c55' with the 21 upper-triangular "
+      "entries row by row, found ";
+  const MalformedCase cases[] = {
+      {"20 numbers", kPose + IdentityCovarianceLine(20), "poses.txt:2: " + kCount + "20 numbers"},
+      {"22 numbers", kPose + IdentityCovarianceLine(22), "poses.txt:2: " + kCount + "22 numbers"},
+      {"no numbers", kPose + "# covariance\n", "poses.txt:2: " + kCount + "0 numbers"},
+      {"nan", kPose + IdentityCovarianceLine(21, 3, "nan"),
+       "poses.txt:2: expected a finite number for covariance entry c03, found 'nan'"},
+      {"inf on the diagonal", kPose + IdentityCovarianceLine(21, 20, "inf"),
+       "poses.txt:2: expected a finite number for covariance entry c55, found 'inf'"},
+      {"word", kPose + IdentityCovarianceLine(21, 6, "one"),
+       "poses.txt:2: expected a number for covariance entry c11, found 'one'"},
+      {"negative variance", kPose + IdentityCovarianceLine(21, 0, "-1"),
+       "poses.txt:2: expected a positive definite covariance, found smallest eigenvalue -1"},
+      // Correlation 2 between unit variances: eigenvalues -1 and 3. Only the upper entry is in
+      // the file, so this also shows that it is mirrored (Eigen's LLT reads the lower triangle).
+      {"correlation above one", kPose + IdentityCovarianceLine(21, 1, "2"),
+       "poses.txt:2: expected a positive definite covariance, found smallest eigenvalue -1"},
+      {"singular", kPose + IdentityCovarianceLine(21, 15, "0"),
+       "poses.txt:2: expected a positive definite covariance, found smallest eigenvalue 0"},
+      {"before any pose", kCovariance + kPose,
+       "poses.txt:1: expected a covariance line directly after the pose line it belongs to, "
+       "found one before any pose"},
+      {"two for one pose", kPose + kCovariance + kCovariance,
+       "poses.txt:3: expected one covariance line per pose, found a second one for the pose on "
+       "line 1"},
+      {"second after a blank line", kPose + kCovariance + "\n" + kCovariance,
+       "poses.txt:4: expected one covariance line per pose, found a second one for the pose on "
+       "line 1"},
+      {"after a blank line", "# header\n" + kPose + "\n" + kCovariance,
+       "poses.txt:4: expected a covariance line directly after the pose line it belongs to, "
+       "found other lines between it and the pose on line 2"},
+      {"after a comment", kPose + "# note\n" + kCovariance,
+       "poses.txt:3: expected a covariance line directly after the pose line it belongs to, "
+       "found other lines between it and the pose on line 1"},
+      {"after a segment marker", kPose + "# segment 1\n" + kCovariance + "2.0 0 0 0 0 0 0 1\n",
+       "poses.txt:3: expected a covariance line directly after the pose line it belongs to, "
+       "found other lines between it and the pose on line 1"},
+  };
+  for (const MalformedCase& c : cases) {
+    const Result<std::vector<StampedPose>> read = ReadText(c.text);
+    ASSERT_FALSE(read.ok()) << c.name;
+    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
+    EXPECT_EQ(read.error().message, c.message) << c.name;
+  }
+}
+
+Matrix6d WithEntry(Matrix6d matrix, int row, int col, double value) {
+  matrix(row, col) = value;
+  return matrix;
+}
+
+TEST(TumPoses, WriterRefusesACovarianceTheReaderWouldReject) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<StampedPose> poses(2);
+  poses[0].stamp = Timestamp(10);
+  poses[1].stamp = Timestamp(20);
+  poses[0].covariance = Matrix6d::Identity();
+  const struct {
+    const char* name;
+    Matrix6d covariance;
+    std::string message;
+  } cases[] = {
+      {"nan", Matrix6d::Identity() * std::nan(""), "pose 1: covariance is not finite"},
+      {"inf off the diagonal", WithEntry(Matrix6d::Identity(), 5, 4, kInf),
+       "pose 1: covariance is not finite"},
+      {"zero", Matrix6d::Zero(),
+       "pose 1: covariance is not positive definite (smallest eigenvalue 0)"},
+      {"negative", -Matrix6d::Identity(),
+       "pose 1: covariance is not positive definite (smallest eigenvalue -1)"},
+      {"asymmetric", WithEntry(Matrix6d::Identity(), 0, 1, 0.5),
+       "pose 1: covariance is not symmetric (c01 = 0.5, c10 = 0)"},
+  };
+  for (const auto& c : cases) {
+    poses[1].covariance = c.covariance;
+    const Result<std::string> text = FormatTumPoses(poses);
+    ASSERT_FALSE(text.ok()) << c.name;
+    EXPECT_EQ(text.error().code, ErrorCode::kInvalidArgument) << c.name;
+    EXPECT_EQ(text.error().message, c.message) << c.name;
+  }
+  TempFolder folder;
+  ASSERT_FALSE(WriteTumPoses(folder.path() / "bad.tum", poses).ok());
+  EXPECT_TRUE(folder.Entries().empty());
+}
+
+// G P G^T in double is symmetric only to rounding; such a matrix is written as its symmetric
+// part, which is what reads back, and the symmetric entries stay bit for bit.
+TEST(TumPoses, RoundingLevelAsymmetryIsWrittenAsTheSymmetricPart) {
+  std::mt19937_64 random(3);
+  const Matrix6d symmetric = RandomCovariance(random);
+  Matrix6d covariance = symmetric;
+  covariance(4, 2) = std::nextafter(symmetric(4, 2), 1.0);
+  covariance(4, 2) = std::nextafter(covariance(4, 2), 1.0);  // two ulps above c24
+  std::vector<StampedPose> poses(1);
+  poses[0].covariance = covariance;
+  const Result<std::string> text = FormatTumPoses(poses);
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  const Result<std::vector<StampedPose>> read = ReadText(*text);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  Matrix6d expected = symmetric;
+  expected(2, 4) = expected(4, 2) = std::nextafter(symmetric(4, 2), 1.0);  // the mean, one ulp
+  ExpectBitIdentical(expected, *(*read)[0].covariance);
 }
 
 }  // namespace

@@ -37,6 +37,7 @@
 #include "radcal/core/stamped_pose.hpp"
 #include "radcal/fiducial/apriltag_pose_estimator.hpp"
 #include "radcal/fiducial/chessboard_pose_estimator.hpp"
+#include "radcal/fiducial/chessboard_tracker.hpp"
 #include "radcal/io/decimal_time.hpp"
 #include "radcal/io/tum_poses.hpp"
 #include "radcal/vo/visual_odometry.hpp"
@@ -254,9 +255,10 @@ int RunCameraPoses(const Arguments& args) {
   PoseEstimator estimate;
   std::unique_ptr<vo::VisualOdometry> odometry;
   if (chessboard) {
-    auto detector = std::make_shared<fiducial::ChessboardPoseEstimator>(*camera, *board_options);
-    estimate = [detector](const cv::Mat& gray, Timestamp stamp) {
-      return FromFiducial(detector->Estimate(gray), stamp);
+    auto tracker = std::make_shared<fiducial::ChessboardTracker>(
+        fiducial::ChessboardPoseEstimator(*camera, *board_options));
+    estimate = [tracker](const cv::Mat& gray, Timestamp stamp) {
+      return FromFiducial(tracker->Track(gray), stamp);
     };
   } else if (apriltag) {
     fiducial::AprilTagOptions options;

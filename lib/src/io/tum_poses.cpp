@@ -1,5 +1,7 @@
 #include "radcal/io/tum_poses.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -38,24 +40,107 @@ bool IsCommentOrBlank(std::string_view line) {
 }
 
 constexpr std::string_view kSegmentWord = "segment";
+constexpr std::string_view kCovarianceWord = "covariance";
 
-/// For a comment line: nullopt if it is not a segment marker (its first word after '#' is not
-/// exactly `segment`), else the marker's id or the parse error of a malformed one.
-std::optional<Result<std::uint32_t>> ParseSegmentMarker(std::string_view line,
-                                                        std::vector<std::string_view>* fields) {
-  const std::size_t hash = line.find('#');
-  internal::SplitOnBlanks(line.substr(hash + 1), fields);
-  if (fields->empty() || (*fields)[0] != kSegmentWord) return std::nullopt;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+constexpr std::size_t kCovarianceEntryCount = 21;  // the upper triangle of a 6 x 6 matrix
+// A covariance computed as G P G^T in double is symmetric only to rounding, a few eps of its
+// largest entry; anything beyond 1e-9 of it is no covariance but a bug upstream.
+constexpr double kSymmetryTolerance = 1e-9;
+
+/// The id of a segment marker, given the words of its comment (`fields`, the first being
+/// `segment`) and the comment itself from '#' on for the message.
+Result<std::uint32_t> ParseSegmentMarker(const std::vector<std::string_view>& fields,
+                                         std::string_view comment) {
   const auto malformed = [&] {
     return Error{ErrorCode::kParseError,
                  "expected a segment marker '# segment <id>' with one id "
                  "below 2^32, found " +
-                     internal::Quote(line.substr(hash))};
+                     internal::Quote(comment)};
   };
-  if (fields->size() != 2) return malformed();
-  Result<std::uint32_t> id = internal::ParseUint32((*fields)[1], "the segment id");
+  if (fields.size() != 2) return malformed();
+  Result<std::uint32_t> id = internal::ParseUint32(fields[1], "the segment id");
   if (!id.ok()) return malformed();
   return id;
+}
+
+std::string CovarianceEntryName(int row, int col) {
+  return "covariance entry c" + std::to_string(row) + std::to_string(col);
+}
+
+/// LLT of a finite symmetric matrix; Eigen only rejects a non-positive pivot, so a factor that
+/// overflowed to inf or NaN on the way is checked as well.
+bool IsPositiveDefinite(const Matrix6d& covariance) {
+  const Eigen::LLT<Matrix6d> llt(covariance);
+  return llt.info() == Eigen::Success && llt.matrixLLT().allFinite();
+}
+
+std::string SmallestEigenvalueText(const Matrix6d& covariance) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(covariance, Eigen::EigenvaluesOnly);
+  return FormatNorm(eigen.eigenvalues()[0]);
+}
+
+/// The matrix of a covariance line, given its words (`fields`, the first being `covariance`):
+/// the 21 upper-triangular entries row by row, mirrored into the lower triangle.
+Result<Matrix6d> ParseCovariance(const std::vector<std::string_view>& fields) {
+  if (fields.size() != kCovarianceEntryCount + 1) {
+    return Error{ErrorCode::kParseError,
+                 "expected a covariance line '# covariance c00 c01 ... c55' with the 21 "
+                 "upper-triangular entries row by row, found " +
+                     std::to_string(fields.size() - 1) + " numbers"};
+  }
+  Matrix6d covariance;
+  std::size_t k = 1;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = row; col < 6; ++col) {
+      Result<double> value =
+          internal::ParseFiniteDouble(fields[k++], CovarianceEntryName(row, col));
+      if (!value.ok()) return value.error();
+      covariance(row, col) = *value;
+      covariance(col, row) = *value;
+    }
+  }
+  if (!IsPositiveDefinite(covariance)) {
+    return Error{ErrorCode::kParseError,
+                 "expected a positive definite covariance, found smallest eigenvalue " +
+                     SmallestEigenvalueText(covariance)};
+  }
+  return covariance;
+}
+
+/// The symmetric matrix that a pose's covariance is written as, or why it cannot be written.
+/// Entries that are already symmetric are kept bit for bit; rounding-level asymmetry is averaged
+/// (halves added, so that no sum can overflow).
+Result<Matrix6d> WritableCovariance(const Matrix6d& covariance) {
+  if (!covariance.allFinite()) {
+    return Error{ErrorCode::kInvalidArgument, "covariance is not finite"};
+  }
+  const double tolerance = kSymmetryTolerance * covariance.cwiseAbs().maxCoeff();
+  Matrix6d symmetric = covariance;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = row + 1; col < 6; ++col) {
+      const double upper = covariance(row, col);
+      const double lower = covariance(col, row);
+      if (upper == lower) continue;
+      if (!(std::abs(upper - lower) <= tolerance)) {
+        std::string message =
+            "covariance is not symmetric (c" + std::to_string(row) + std::to_string(col) + " = ";
+        internal::AppendShortest(message, upper);
+        message += ", c" + std::to_string(col) + std::to_string(row) + " = ";
+        internal::AppendShortest(message, lower);
+        message += ")";
+        return Error{ErrorCode::kInvalidArgument, message};
+      }
+      symmetric(row, col) = 0.5 * upper + 0.5 * lower;
+      symmetric(col, row) = symmetric(row, col);
+    }
+  }
+  if (!IsPositiveDefinite(symmetric)) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "covariance is not positive definite (smallest eigenvalue " +
+                     SmallestEigenvalueText(symmetric) + ")"};
+  }
+  return symmetric;
 }
 
 }  // namespace
@@ -67,18 +152,45 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
   std::vector<std::string_view> fields;
   internal::LineReader reader(in);
   std::string_view line;
-  std::size_t previous_line = 0;
-  std::uint32_t segment = 0;  // of the last marker; 0 before the first
+  std::size_t previous_line = 0;       // of the last pose
+  bool previous_line_is_pose = false;  // the line directly above is that pose's
+  std::uint32_t segment = 0;           // of the last marker; 0 before the first
   while (reader.Next(&line)) {
     const std::size_t line_number = reader.line_number();
     const auto fail = [&](std::string_view message) {
       return internal::ParseErrorAt(source_name, line_number, message);
     };
     if (IsCommentOrBlank(line)) {
-      std::optional<Result<std::uint32_t>> marker = ParseSegmentMarker(line, &fields);
-      if (marker) {
-        if (!marker->ok()) return fail(marker->error().message);
-        segment = **marker;
+      const bool directly_after_pose = previous_line_is_pose;
+      previous_line_is_pose = false;
+      const std::size_t hash = line.find('#');
+      if (hash == std::string_view::npos) continue;  // blank
+      internal::SplitOnBlanks(line.substr(hash + 1), &fields);
+      if (fields.empty()) continue;
+      if (fields[0] == kSegmentWord) {
+        Result<std::uint32_t> id = ParseSegmentMarker(fields, line.substr(hash));
+        if (!id.ok()) return fail(id.error().message);
+        segment = *id;
+      } else if (fields[0] == kCovarianceWord) {
+        if (poses.empty()) {
+          return fail(
+              "expected a covariance line directly after the pose line it belongs to, found "
+              "one before any pose");
+        }
+        if (poses.back().covariance) {
+          return fail(
+              "expected one covariance line per pose, found a second one for the pose on line " +
+              std::to_string(previous_line));
+        }
+        if (!directly_after_pose) {
+          return fail(
+              "expected a covariance line directly after the pose line it belongs to, found "
+              "other lines between it and the pose on line " +
+              std::to_string(previous_line));
+        }
+        Result<Matrix6d> covariance = ParseCovariance(fields);
+        if (!covariance.ok()) return fail(covariance.error().message);
+        poses.back().covariance = *covariance;
       }
       continue;
     }
@@ -119,6 +231,7 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
     }
     poses.push_back(pose);
     previous_line = line_number;
+    previous_line_is_pose = true;
   }
   if (reader.failed()) return internal::ReadErrorAfter(source_name, reader.line_number());
   return poses;
@@ -153,6 +266,12 @@ Result<std::string> FormatTumPoses(std::span<const StampedPose> poses) {
       return fail("timestamp " + FormatDecimalSeconds(pose.stamp) + " is not after " +
                   FormatDecimalSeconds(poses[i - 1].stamp));
     }
+    std::optional<Matrix6d> covariance;
+    if (pose.covariance) {
+      Result<Matrix6d> writable = WritableCovariance(*pose.covariance);
+      if (!writable.ok()) return fail(writable.error().message);
+      covariance = *writable;
+    }
     if (mark_segments && (i == 0 || pose.segment != poses[i - 1].segment)) {
       out += "# ";
       out += kSegmentWord;
@@ -167,6 +286,17 @@ Result<std::string> FormatTumPoses(std::span<const StampedPose> poses) {
       internal::AppendShortest(out, value);
     }
     out += '\n';
+    if (covariance) {
+      out += "# ";
+      out += kCovarianceWord;
+      for (int row = 0; row < 6; ++row) {
+        for (int col = row; col < 6; ++col) {
+          out += ' ';
+          internal::AppendShortest(out, (*covariance)(row, col));
+        }
+      }
+      out += '\n';
+    }
   }
   return out;
 }

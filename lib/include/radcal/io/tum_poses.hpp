@@ -31,6 +31,30 @@
 // first word is `segment` is a marker and must be exactly that word and one decimal id below 2^32;
 // anything else (`# segment`, `# segment one`, `# segment 1 2`) is an error naming the line,
 // because a misread marker would silently merge two scales. Other comments are ignored as before.
+//
+// Pose covariances (StampedPose::covariance). A fiducial pose knows how sure it is, and the batch
+// calibration weights each camera pose by that, so the covariance has to survive the file too. It
+// is kept in a comment line directly after the pose line it belongs to:
+//   # covariance c00 c01 c02 c03 c04 c05 c11 c12 c13 c14 c15 c22 ... c45 c55
+// the 21 upper-triangular entries of the symmetric 6 x 6 matrix, row by row (c_ij is row i,
+// column j; the reader mirrors them into the lower triangle). The parameter order is that of
+// StampedPose: [d_theta_x, d_theta_y, d_theta_z, d_p_x, d_p_y, d_p_z], the rotation error as a
+// LEFT perturbation in the world frame, R_wb = Exp(d_theta) R_wb_true [rad], then the position
+// error of the body in the world frame [pose units: metres for metric poses]; so the rotation
+// block (indices 0-2) is in rad^2, the position block (3-5) in pose units^2 and the cross terms
+// in rad x pose units. Poses without a covariance have no such line, so a trajectory without
+// any covariance is written exactly as without this feature, and poses with and without one may
+// alternate. The writer formats the entries like the pose fields (shortest round trip), so
+// write -> read is bit-exact.
+// The reader is as strict as with the markers, because a misattributed covariance would silently
+// give one pose the weight of another. A comment whose first word is `covariance` is a covariance
+// line (so a free-text comment must not start with that word), and it is an error naming the
+// line unless
+//   - it has exactly 21 further fields, each a finite decimal number;
+//   - the line directly above it is a pose line: not a blank line, another comment, a segment
+//     marker or a second covariance line for the same pose (the writer never separates them, and
+//     a covariance that is not next to its pose would be ambiguous to a human reader);
+//   - the matrix is positive definite (its Cholesky factorisation succeeds with a finite factor).
 #pragma once
 
 #include <filesystem>
@@ -52,9 +76,13 @@ Result<std::vector<StampedPose>> ReadTumPoses(const std::filesystem::path& path)
 Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view source_name);
 
 /// Formats poses as TUM text, one line each, '\n' terminated, with a `# segment <id>` line before
-/// each segment's first pose when any segment is not 0 (see above). Fails with kInvalidArgument
-/// (naming the pose index) on a non-finite value, a quaternion norm off by more than 1e-3, or
-/// timestamps that do not strictly increase: anything the reader would reject is never written.
+/// each segment's first pose when any segment is not 0 and a `# covariance ...` line after each
+/// pose that has a covariance (see above). Fails with kInvalidArgument (naming the pose index) on
+/// a non-finite value, a quaternion norm off by more than 1e-3, timestamps that do not strictly
+/// increase, or a covariance that is not finite, not symmetric (beyond 1e-9 of its largest entry)
+/// or not positive definite: anything the reader would reject is never written. A covariance that
+/// is symmetric only to rounding (G P G^T computed in double) is written as its symmetric part
+/// (P + P^T) / 2, which is what reads back; an exactly symmetric one reads back bit-exactly.
 Result<std::string> FormatTumPoses(std::span<const StampedPose> poses);
 
 /// FormatTumPoses, then WriteFileAtomically.
