@@ -35,7 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const radcal::StampedPose& a = (*poses)[i];
         const radcal::StampedPose& b = (*reread)[i];
         if (a.stamp != b.stamp || a.segment != b.segment || a.p_world_body != b.p_world_body ||
-            a.q_world_body.coeffs() != b.q_world_body.coeffs()) {
+            a.q_world_body.coeffs() != b.q_world_body.coeffs() ||
+            a.covariance.has_value() != b.covariance.has_value() ||
+            (a.covariance && *a.covariance != *b.covariance)) {
           std::abort();
         }
       }
