@@ -139,6 +139,19 @@ Eigen::VectorXd ErrorOf(const CalibrationParameters& estimate, const Calibration
   return e;
 }
 
+// The camera poses as the simulator reported them, with each pose replaced by the true one at its
+// instant (same world frame, camera units, segment and covariance).
+std::vector<radcal::StampedPose> NoiseFreePoses(const radcal::sim::Scenario& scenario) {
+  std::vector<radcal::StampedPose> poses = scenario.camera_poses;
+  for (radcal::StampedPose& pose : poses) {
+    const radcal::geometry::SE3<double> T_wc =
+        scenario.truth.T_ws * scenario.rig.CameraState(pose.stamp).T_sx;
+    pose.q_world_body = Eigen::Quaterniond(T_wc.R).normalized();
+    pose.p_world_body = T_wc.t / scenario.truth.scale;
+  }
+  return poses;
+}
+
 struct Trial {
   bool ok = false;
   Eigen::VectorXd error = Eigen::VectorXd::Zero(kDim);  // scale error relative (fraction)
@@ -165,10 +178,14 @@ Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual
   trial.error = e;
   trial.error[7] = e[7] / truth.scale;
 
+  // The Fisher information at the truth: the true parameters and the true trajectory (poses
+  // without their noise, weighted by the covariances the noisy ones reported). A spline through
+  // the noisy poses would not do: its noise-driven accelerations inflate the information of tau.
   radcal::calib::BatchCalibrationOptions at_truth = options.batch;
   at_truth.max_iterations = 0;
-  const CalibrationResult bound =
-      radcal::calib::CalibrateBatch(scenario.radar_frames, scenario.camera_poses, truth, at_truth);
+  at_truth.ego_velocity.doppler_sigma_mps = report.doppler_sigma_mps;
+  const CalibrationResult bound = radcal::calib::CalibrateBatch(
+      scenario.radar_frames, NoiseFreePoses(scenario), truth, at_truth);
   if (bound.has_covariance) {
     trial.crb_variance = bound.covariance.diagonal();
     trial.crb_variance[7] /= truth.scale * truth.scale;
