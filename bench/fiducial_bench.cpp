@@ -40,17 +40,27 @@ geometry::SE3<double> BenchView(const Eigen::Vector3d& centre_w) {
   return T_wc;
 }
 
-void BM_ChessboardPose(benchmark::State& state) {
-  const camera::CameraModel camera = BenchCamera();
+// A 12 x 9 board of 6 cm squares (11 x 8 inner corners), and the estimator options for it.
+sim::CheckerboardOptions BenchBoard() {
   sim::CheckerboardOptions board;
   board.squares_x = 12;
   board.squares_y = 9;
   board.square_size_m = 0.06;
+  return board;
+}
+
+fiducial::ChessboardOptions BenchBoardOptions() {
   fiducial::ChessboardOptions options;
   options.inner_corners_x = 11;
   options.inner_corners_y = 8;
   options.square_size_m = 0.06;
-  const fiducial::ChessboardPoseEstimator estimator(camera, options);
+  return options;
+}
+
+void BM_ChessboardPose(benchmark::State& state) {
+  const camera::CameraModel camera = BenchCamera();
+  const sim::CheckerboardOptions board = BenchBoard();
+  const fiducial::ChessboardPoseEstimator estimator(camera, BenchBoardOptions());
   render::RenderOptions render_options;
   render_options.noise_sigma_gray = 50.0;
   const cv::Mat image =
@@ -68,15 +78,9 @@ BENCHMARK(BM_ChessboardPose)->Unit(benchmark::kMillisecond);
 // and forth): ChessboardTracker searches near the last board only.
 void BM_ChessboardTracked(benchmark::State& state) {
   const camera::CameraModel camera = BenchCamera();
-  sim::CheckerboardOptions board;
-  board.squares_x = 12;
-  board.squares_y = 9;
-  board.square_size_m = 0.06;
-  fiducial::ChessboardOptions options;
-  options.inner_corners_x = 11;
-  options.inner_corners_y = 8;
-  options.square_size_m = 0.06;
-  fiducial::ChessboardTracker tracker(fiducial::ChessboardPoseEstimator(camera, options));
+  const sim::CheckerboardOptions board = BenchBoard();
+  fiducial::ChessboardTracker tracker(
+      fiducial::ChessboardPoseEstimator(camera, BenchBoardOptions()));
   render::RenderOptions render_options;
   render_options.noise_sigma_gray = 50.0;
   const render::RenderScene scene =

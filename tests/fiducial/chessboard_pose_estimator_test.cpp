@@ -18,24 +18,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-// 12 x 9 squares of 6 cm (11 x 8 inner corners: one odd and one even count), 1.2 m ahead.
-sim::CheckerboardOptions TestBoard() {
-  sim::CheckerboardOptions board;
-  board.squares_x = 12;
-  board.squares_y = 9;
-  board.square_size_m = 0.06;
-  board.distance_m = 1.2;
-  return board;
-}
-
-ChessboardOptions EstimatorOptions(const sim::CheckerboardOptions& board) {
-  ChessboardOptions options;
-  options.inner_corners_x = board.squares_x - 1;
-  options.inner_corners_y = board.squares_y - 1;
-  options.square_size_m = board.square_size_m;
-  return options;
-}
-
 // Intensity noise of 50 gray levels on the board's 215 levels of contrast gives corners that
 // scatter by ~0.2 px per axis, the noise level of the thesis' simulation (measured below).
 constexpr double kNoiseSigmaGray = 50.0;
@@ -57,11 +39,11 @@ struct SequenceStats {
 
 SequenceStats RunSequence(const camera::CameraModel& camera, double noise_sigma_gray,
                           double duration_s, std::uint64_t seed) {
-  const sim::CheckerboardOptions board = TestBoard();
+  const sim::CheckerboardOptions board = test::ChessboardTestBoard();
   const sim::Scenario scenario = test::AgileBoardScenario(board, duration_s, seed);
   const render::RenderScene scene =
       render::CheckerboardScene(board, geometry::SE3<double>::Identity());
-  const ChessboardPoseEstimator estimator(camera, EstimatorOptions(board));
+  const ChessboardPoseEstimator estimator(camera, test::ChessboardOptionsFor(board));
   const render::Renderer renderer(camera, 3);
   const std::vector<Eigen::Vector3d> outline = test::BoardOutline(board);
   SequenceStats stats;
@@ -189,10 +171,10 @@ TEST(ChessboardPoseEstimator, NoiseFreeFramesAreNearlyExact) {
 // colours must give the same world frame whichever way up the camera is.
 TEST(ChessboardPoseEstimator, OrientationIsUnambiguousUnderAnyRoll) {
   const camera::CameraModel camera = test::TestCamera(camera::DistortionModel::kNone);
-  const sim::CheckerboardOptions board = TestBoard();
+  const sim::CheckerboardOptions board = test::ChessboardTestBoard();
   const render::RenderScene scene =
       render::CheckerboardScene(board, geometry::SE3<double>::Identity());
-  const ChessboardPoseEstimator estimator(camera, EstimatorOptions(board));
+  const ChessboardPoseEstimator estimator(camera, test::ChessboardOptionsFor(board));
   const Eigen::Vector3d centre_w(0.5 * 10 * board.square_size_m, 0.5 * 7 * board.square_size_m,
                                  0.0);
   for (int quarter = 0; quarter < 8; ++quarter) {
@@ -208,7 +190,8 @@ TEST(ChessboardPoseEstimator, OrientationIsUnambiguousUnderAnyRoll) {
 
 TEST(ChessboardPoseEstimator, NoBoardInViewIsNotFound) {
   const camera::CameraModel camera = test::TestCamera(camera::DistortionModel::kNone);
-  const ChessboardPoseEstimator estimator(camera, EstimatorOptions(TestBoard()));
+  const ChessboardPoseEstimator estimator(camera,
+                                          test::ChessboardOptionsFor(test::ChessboardTestBoard()));
   // Textured walls: corners everywhere, but no chessboard.
   const render::RenderScene room = render::TexturedRoomScene(6.0, 5.0, 3.0, 4);
   geometry::SE3<double> T_wc;
@@ -222,7 +205,8 @@ TEST(ChessboardPoseEstimator, NoBoardInViewIsNotFound) {
 // Zeros, noise, the wrong size, the wrong type: refused with a reason, never a crash.
 TEST(ChessboardPoseEstimator, GarbageImagesGiveNoPose) {
   const camera::CameraModel camera = test::TestCamera(camera::DistortionModel::kRadialTangential);
-  const ChessboardPoseEstimator estimator(camera, EstimatorOptions(TestBoard()));
+  const ChessboardPoseEstimator estimator(camera,
+                                          test::ChessboardOptionsFor(test::ChessboardTestBoard()));
   cv::Mat noise(480, 640, CV_8UC1);
   cv::randu(noise, 0, 256);
   cv::Mat noise_bgr(480, 640, CV_8UC3);

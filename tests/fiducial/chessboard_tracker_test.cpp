@@ -16,33 +16,16 @@
 namespace radcal::fiducial {
 namespace {
 
-sim::CheckerboardOptions TestBoard() {
-  sim::CheckerboardOptions board;
-  board.squares_x = 12;
-  board.squares_y = 9;
-  board.square_size_m = 0.06;
-  board.distance_m = 1.2;
-  return board;
-}
-
-ChessboardOptions EstimatorOptions(const sim::CheckerboardOptions& board) {
-  ChessboardOptions options;
-  options.inner_corners_x = board.squares_x - 1;
-  options.inner_corners_y = board.squares_y - 1;
-  options.square_size_m = board.square_size_m;
-  return options;
-}
-
 // 10 Hz frames of the agile trajectory: up to ~10 degrees between frames, and the board leaves
 // the view now and then.
 TEST(ChessboardTracker, FindsWhatASingleFrameSearchFindsWithTheSamePoses) {
   const camera::CameraModel camera = test::TestCamera(camera::DistortionModel::kRadialTangential);
-  const sim::CheckerboardOptions board = TestBoard();
+  const sim::CheckerboardOptions board = test::ChessboardTestBoard();
   const sim::Scenario scenario = test::AgileBoardScenario(board, 10.0, 21);
   const render::RenderScene scene =
       render::CheckerboardScene(board, geometry::SE3<double>::Identity());
   const render::Renderer renderer(camera, 3);
-  const ChessboardPoseEstimator single(camera, EstimatorOptions(board));
+  const ChessboardPoseEstimator single(camera, test::ChessboardOptionsFor(board));
   ChessboardTracker tracker(single);
 
   int single_poses = 0;
@@ -99,8 +82,8 @@ TEST(ChessboardTracker, FindsWhatASingleFrameSearchFindsWithTheSamePoses) {
 
 TEST(ChessboardTracker, RegionFollowsTheBoardAndResetForgetsIt) {
   const camera::CameraModel camera = test::TestCamera(camera::DistortionModel::kRadialTangential);
-  const sim::CheckerboardOptions board = TestBoard();
-  ChessboardTracker tracker(ChessboardPoseEstimator(camera, EstimatorOptions(board)));
+  const sim::CheckerboardOptions board = test::ChessboardTestBoard();
+  ChessboardTracker tracker(ChessboardPoseEstimator(camera, test::ChessboardOptionsFor(board)));
   EXPECT_FALSE(tracker.NextSearchRegion().has_value());
 
   const render::RenderScene scene =

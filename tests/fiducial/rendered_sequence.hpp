@@ -11,11 +11,31 @@
 #include "radcal/camera/camera_model.hpp"
 #include "radcal/fiducial/apriltag_family.hpp"
 #include "radcal/fiducial/apriltag_layout.hpp"
+#include "radcal/fiducial/chessboard_pose_estimator.hpp"
 #include "radcal/render/render_scene.hpp"
 #include "radcal/render/textured_plane.hpp"
 #include "radcal/sim/scenario.hpp"
 
 namespace radcal::fiducial::test {
+
+/// 12 x 9 squares of 6 cm (11 x 8 inner corners: one odd and one even count), 1.2 m ahead.
+inline sim::CheckerboardOptions ChessboardTestBoard() {
+  sim::CheckerboardOptions board;
+  board.squares_x = 12;
+  board.squares_y = 9;
+  board.square_size_m = 0.06;
+  board.distance_m = 1.2;
+  return board;
+}
+
+/// The estimator options that match `board`.
+inline ChessboardOptions ChessboardOptionsFor(const sim::CheckerboardOptions& board) {
+  ChessboardOptions options;
+  options.inner_corners_x = board.squares_x - 1;
+  options.inner_corners_y = board.squares_y - 1;
+  options.square_size_m = board.square_size_m;
+  return options;
+}
 
 /// The agile profile (thesis Fig. 5.5b: small translation, fast rotation about three axes), so a
 /// target 1.2 m ahead stays mostly in view; checkerboard source, so w is the board frame.
