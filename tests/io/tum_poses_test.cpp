@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -121,6 +122,16 @@ struct MalformedCase {
   std::string message;
 };
 
+// Each case's text is refused as a parse error with exactly its message.
+void ExpectEachIsAParseError(std::span<const MalformedCase> cases) {
+  for (const MalformedCase& c : cases) {
+    const Result<std::vector<StampedPose>> read = ReadText(c.text);
+    ASSERT_FALSE(read.ok()) << c.name;
+    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
+    EXPECT_EQ(read.error().message, c.message) << c.name;
+  }
+}
+
 TEST(TumPoses, RejectsMalformedInputWithLineAndExpectedVersusFound) {
   const std::string kGood = "1.0 0 0 0 0 0 0 1\n";
   const MalformedCase cases[] = {
@@ -159,12 +170,7 @@ TEST(TumPoses, RejectsMalformedInputWithLineAndExpectedVersusFound) {
       {"truncated last line", kGood + "2.0 0 0 0 0",
        "poses.txt:2: expected 8 fields (timestamp tx ty tz qx qy qz qw), found 5"},
   };
-  for (const MalformedCase& c : cases) {
-    const Result<std::vector<StampedPose>> read = ReadText(c.text);
-    ASSERT_FALSE(read.ok()) << c.name;
-    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
-    EXPECT_EQ(read.error().message, c.message) << c.name;
-  }
+  ExpectEachIsAParseError(cases);
 }
 
 // Poses in three segments, in the order visual odometry produces them (0, then 1 and 2 after
@@ -265,12 +271,7 @@ TEST(TumPoses, RejectsMalformedSegmentMarkersWithTheLine) {
        "poses.txt:2: expected a segment marker '# segment <id>' with one id below 2^32, found "
        "'# segment 1.5'"},
   };
-  for (const MalformedCase& c : cases) {
-    const Result<std::vector<StampedPose>> read = ReadText(c.text);
-    ASSERT_FALSE(read.ok()) << c.name;
-    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
-    EXPECT_EQ(read.error().message, c.message) << c.name;
-  }
+  ExpectEachIsAParseError(cases);
 }
 
 TEST(TumPoses, SegmentsSurviveAFileRoundTrip) {
@@ -538,12 +539,7 @@ TEST(TumPoses, RejectsMalformedCovarianceLinesWithTheLine) {
        "poses.txt:3: expected a covariance line directly after the pose line it belongs to, "
        "found other lines between it and the pose on line 1"},
   };
-  for (const MalformedCase& c : cases) {
-    const Result<std::vector<StampedPose>> read = ReadText(c.text);
-    ASSERT_FALSE(read.ok()) << c.name;
-    EXPECT_EQ(read.error().code, ErrorCode::kParseError) << c.name;
-    EXPECT_EQ(read.error().message, c.message) << c.name;
-  }
+  ExpectEachIsAParseError(cases);
 }
 
 Matrix6d WithEntry(Matrix6d matrix, int row, int col, double value) {
