@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -71,6 +72,29 @@ TEST(CalibrationPipelineTest, MeasuresTheDopplerNoiseItWasNotTold) {
   EXPECT_FALSE(given.doppler_noise.has_value());
   EXPECT_TRUE(given.doppler_noise_error.empty());
   EXPECT_EQ(given.doppler_sigma_mps, 0.05);
+}
+
+// Agile motion under 0.4 px of corner noise: the radar barely translates, so the closed form's
+// rotation and scale are too uncertain for its start thresholds, but the motion turns about every
+// axis and changes direction, so the batch runs from it and decides, and its answer holds within
+// its covariance (absolute limits as for four times the default noise).
+TEST(CalibrationPipelineTest, NoisyClosedFormOnExcitingMotionLetsTheBatchDecide) {
+  sim::ScenarioOptions scenario_options = MakeScenarioOptions(TrajectoryProfile::kAgile, 2, false);
+  scenario_options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
+  scenario_options.camera.board.corner_sigma_px = 0.4;
+  const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+  std::vector<std::string> progress;
+  CalibrationOptions options = Options(false);
+  options.progress = [&progress](std::string_view line) { progress.emplace_back(line); };
+
+  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
+  EXPECT_EQ(report.closed_form->status, ClosedFormStatus::kDegenerate);
+  EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
+  EXPECT_TRUE(std::any_of(progress.begin(), progress.end(), [](const std::string& line) {
+    return line.find("the motion can show the extrinsic") != std::string::npos;
+  }));
+  ExpectAccurate(report.result, Truth(scenario), "agile at 0.4 px", 4.0);
 }
 
 TEST(CalibrationPipelineTest, ArbitraryMountingMetricPoses) {

@@ -187,9 +187,8 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
     Report(options, "closed form: no answer (" + report.closed_form_error + ")");
   }
 
-  // The start of the batch problem, in order of trust: the user's guess, a closed form that
-  // determines the lever arm, the prior's extrinsic with the closed form's tau and scale where it
-  // has them.
+  // The start of the batch problem, in order of trust: the user's guess, a usable closed form (see
+  // below), the prior's extrinsic with the closed form's tau and scale where it has them.
   //
   // The closed form's degeneracy thresholds say whether its answer is a good enough start, not
   // whether the window can be calibrated: rotation, scale or offset above them come from slow
