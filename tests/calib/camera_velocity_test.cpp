@@ -102,12 +102,13 @@ TEST(CameraVelocityTest, WiderKnotsSmoothNoisyPoses) {
 }
 
 // The angular acceleration and dv_c/dt are the derivatives of what Evaluate returns, to the
-// central-difference error (h^2 times the third derivative, below 1e-4 at h = 1 ms).
+// central-difference error (h^2 / 6 times the third derivative: on agile motion up to ~4e-3 at
+// h = 1 ms, hence h = 0.1 ms).
 TEST(CameraVelocityTest, DerivativesAreThoseOfTheVelocities) {
   const Scenario scenario = sim::GenerateScenario(Options(TrajectoryProfile::kAgile, 13));
   const Result<CameraVelocity> camera = CameraVelocity::Fit(scenario.camera_poses);
   ASSERT_TRUE(camera.ok());
-  const Duration h = std::chrono::milliseconds(1);
+  const Duration h = std::chrono::microseconds(100);
   for (Timestamp t = camera->begin() + std::chrono::seconds(1);
        t < camera->end() - std::chrono::seconds(1); t += std::chrono::milliseconds(311)) {
     const CameraVelocitySample s0 = *camera->Evaluate(t);

@@ -127,14 +127,14 @@ TEST(TrajectoryTest, HandheldIsFasterAndTurnsSlowerThanAgile) {
     RecordProperty("agile_" + std::to_string(seed),
                    std::to_string(agile.median_linear_mps) + " m/s " +
                        std::to_string(agile.median_angular_degps) + " deg/s");
-    EXPECT_GT(handheld.median_linear_mps, 3.0 * agile.median_linear_mps) << "seed " << seed;
+    EXPECT_GT(handheld.median_linear_mps, 1.25 * agile.median_linear_mps) << "seed " << seed;
     EXPECT_LT(3.0 * handheld.median_angular_degps, agile.median_angular_degps) << "seed " << seed;
     EXPECT_GT(handheld.median_linear_mps, 0.6);
     EXPECT_LT(handheld.median_linear_mps, 1.4);
     EXPECT_GT(handheld.median_angular_degps, 8.0);
     EXPECT_LT(handheld.median_angular_degps, 20.0);
-    EXPECT_GT(agile.median_linear_mps, 0.12);
-    EXPECT_LT(agile.median_linear_mps, 0.35);
+    EXPECT_GT(agile.median_linear_mps, 0.35);
+    EXPECT_LT(agile.median_linear_mps, 0.8);
     EXPECT_GT(agile.median_angular_degps, 50.0);
     EXPECT_LT(agile.median_angular_degps, 100.0);
     // Excitation about every axis and along every direction (thesis eq. 5.58).

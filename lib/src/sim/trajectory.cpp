@@ -26,14 +26,15 @@ constexpr double kSecondFrequencyRatioMin = 1.6;
 constexpr double kSecondFrequencyRatioMax = 2.6;
 
 // Position channels (right, forward, up) [m, Hz] and orientation channels (yaw, pitch, roll)
-// [rad, Hz]. Handheld: large, slow translation and gentle rotation; agile: the reverse. Lateral and
+// [rad, Hz]. Handheld: large, slow translation and gentle rotation; agile: small, quick translation
+// and fast rotation (see trajectory.hpp for why it is not slower). Lateral and
 // vertical motion and yaw/pitch are kept small enough that a checkerboard ahead stays in view.
 constexpr std::array<ChannelRange, 3> kHandheldPosition = {
     {{0.35, 0.55, 0.15, 0.30}, {0.60, 0.90, 0.15, 0.30}, {0.18, 0.28, 0.15, 0.30}}};
 constexpr std::array<ChannelRange, 3> kHandheldOrientation = {
     {{0.07, 0.12, 0.15, 0.35}, {0.05, 0.10, 0.15, 0.35}, {0.10, 0.20, 0.15, 0.35}}};
 constexpr std::array<ChannelRange, 3> kAgilePosition = {
-    {{0.05, 0.10, 0.20, 0.40}, {0.07, 0.12, 0.20, 0.40}, {0.04, 0.08, 0.20, 0.40}}};
+    {{0.08, 0.14, 0.45, 0.70}, {0.10, 0.16, 0.45, 0.70}, {0.05, 0.09, 0.45, 0.70}}};
 constexpr std::array<ChannelRange, 3> kAgileOrientation = {
     {{0.14, 0.20, 0.45, 0.70}, {0.10, 0.15, 0.45, 0.70}, {0.35, 0.60, 0.45, 0.70}}};
 

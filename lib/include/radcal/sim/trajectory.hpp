@@ -16,8 +16,12 @@
 //   handheld  high linear / low rotational velocity (Fig. 5.5a): over 60 s the median linear speed
 //             of the radar is 0.6-1.4 m/s and its median angular speed 8-20 deg/s, depending on the
 //             seed.
-//   agile     low linear / high rotational velocity (Fig. 5.5b): median linear speed 0.12-0.35 m/s,
-//             median angular speed 50-100 deg/s.
+//   agile     low linear / high rotational velocity (Fig. 5.5b): median linear speed 0.35-0.8 m/s
+//             (always below the handheld speed of the same seed), median angular speed 50-100
+//             deg/s. The thesis reports that this trajectory calibrates rotation and scale about as
+//             well as the handheld one and translation and tau much better; a slower agile motion
+//             (0.12-0.35 m/s, tried first) reversed that for rotation and tau, since the radar's
+//             velocity direction, which carries the rotation, is then drowned in its noise.
 // Both rotate about three axes and translate along three directions: the excitation that thesis
 // eq. 5.58 requires.
 //
