@@ -77,15 +77,7 @@ std::optional<std::size_t> SummaryCount(const std::string& output, const std::st
   return std::nullopt;
 }
 
-// 12 x 9 squares of 6 cm (11 x 8 inner corners), 1.2 m ahead: the fiducial tests' board.
-sim::CheckerboardOptions TestBoard() {
-  sim::CheckerboardOptions board;
-  board.squares_x = 12;
-  board.squares_y = 9;
-  board.square_size_m = 0.06;
-  board.distance_m = 1.2;
-  return board;
-}
+// The fiducial tests' board (fiducial::test::ChessboardTestBoard) as --board gives it.
 constexpr const char* kBoardArgument = "11,8,0.06";
 
 // Frames of the chessboard recording that look the other way: the board is certainly out of
@@ -101,7 +93,7 @@ class CameraPosesCommand : public ::testing::Test {
     camera_ = new camera::CameraModel(
         fiducial::test::TestCamera(camera::DistortionModel::kRadialTangential));
     WriteOpenCvIntrinsics(Intrinsics(), *camera_);
-    const sim::CheckerboardOptions board = TestBoard();
+    const sim::CheckerboardOptions board = fiducial::test::ChessboardTestBoard();
     const sim::Scenario scenario = fiducial::test::AgileBoardScenario(board, 3.0, 11);
     truth_ = new std::vector<geometry::SE3<double>>(fiducial::test::TruePoses(scenario));
     stamps_ = new std::vector<Timestamp>();
@@ -168,9 +160,12 @@ class CameraPosesCommand : public ::testing::Test {
   static PoseErrors CheckPoses(const std::vector<StampedPose>& poses, Duration stamp_tolerance) {
     PoseErrors errors;
     std::vector<bool> posed(truth_->size(), false);
-    const std::vector<Eigen::Vector3d> corners = fiducial::test::BoardPoints(
-        TestBoard().squares_x - 1, TestBoard().squares_y - 1, TestBoard().square_size_m);
-    const std::vector<Eigen::Vector3d> outline = fiducial::test::BoardOutline(TestBoard());
+    const std::vector<Eigen::Vector3d> corners =
+        fiducial::test::BoardPoints(fiducial::test::ChessboardTestBoard().squares_x - 1,
+                                    fiducial::test::ChessboardTestBoard().squares_y - 1,
+                                    fiducial::test::ChessboardTestBoard().square_size_m);
+    const std::vector<Eigen::Vector3d> outline =
+        fiducial::test::BoardOutline(fiducial::test::ChessboardTestBoard());
     for (const StampedPose& pose : poses) {
       EXPECT_EQ(pose.segment, 0u);
       const int j = FrameOf(pose.stamp, stamp_tolerance);

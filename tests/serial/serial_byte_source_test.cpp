@@ -10,15 +10,16 @@
 #include <iostream>
 #include <thread>
 
+#include "../support/temp_folder.hpp"
 #include "pseudo_terminal.hpp"
 
 namespace radcal::serial {
 namespace {
 
 using namespace std::chrono_literals;
+using radcal::testing::TempFolder;
 using ::testing::HasSubstr;
 using testing::PseudoTerminal;
-using testing::TempDir;
 using SteadyClock = std::chrono::steady_clock;
 
 struct Chunk {
@@ -224,8 +225,7 @@ TEST(SerialByteSource, TimeoutReturnsWithoutData) {
 }
 
 TEST(SerialByteSource, WaitsForAMissingDeviceWithGrowingBackoff) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   const auto link = dir.path() / "radar";
   Received received;
   SerialByteSourceOptions options = FastOptions(link.string());
@@ -273,8 +273,7 @@ TEST(SerialByteSource, WaitsForAMissingDeviceWithGrowingBackoff) {
 
 TEST(SerialByteSource, ReconnectsWhenTheDeviceVanishesAndReturns) {
   CapturedLog log;
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   const auto link = dir.path() / "ttyRadar";
   auto first = std::make_unique<PseudoTerminal>();
   ASSERT_TRUE(first->ok());
@@ -340,8 +339,7 @@ TEST(SerialByteSource, ReconnectsWhenTheDeviceVanishesAndReturns) {
 }
 
 TEST(SerialByteSource, FollowsASymlinkRepointedWhileTheOldDeviceIsQuiet) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   const auto link = dir.path() / "ttyRadar";
   PseudoTerminal old_device;
   PseudoTerminal new_device;
@@ -405,8 +403,7 @@ TEST(SerialByteSource, StopWakesABlockedPollImmediately) {
 }
 
 TEST(SerialByteSource, StopWakesRunDuringBackoff) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   Received received;
   SerialByteSourceOptions options = FastOptions((dir.path() / "absent").string());
   options.initial_backoff = 30s;  // the first failed open leaves Run() in a 30 s backoff sleep

@@ -9,15 +9,16 @@
 #include <fstream>
 #include <numeric>
 
+#include "../support/temp_folder.hpp"
 #include "pseudo_terminal.hpp"
 
 namespace radcal::serial {
 namespace {
 
 using namespace std::chrono_literals;
+using radcal::testing::TempFolder;
 using ::testing::HasSubstr;
 using testing::PseudoTerminal;
-using testing::TempDir;
 
 // Reads until `n` bytes arrived, waiting at most 5 s in total (one wait per loop pass).
 std::vector<std::uint8_t> ReadExactly(const SerialPort& port, std::size_t n) {
@@ -159,8 +160,7 @@ TEST(SerialPort, UnsupportedBaudRateIsRejectedWithTheRate) {
 }
 
 TEST(SerialPort, MissingDeviceIsNotFoundWithPathAndErrnoText) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   const std::string path = (dir.path() / "ttyUSB9").string();
   Result<SerialPort> port = SerialPort::Open(path, SerialPortOptions{});
   ASSERT_FALSE(port.ok());
@@ -169,8 +169,7 @@ TEST(SerialPort, MissingDeviceIsNotFoundWithPathAndErrnoText) {
 }
 
 TEST(SerialPort, RegularFileIsNotATerminal) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   const std::string path = (dir.path() / "capture.bin").string();
   std::ofstream(path) << "not a tty";
   Result<SerialPort> port = SerialPort::Open(path, SerialPortOptions{});
@@ -201,8 +200,7 @@ TEST(SerialPort, ClosedMasterIsReportedAsHangUp) {
 }
 
 TEST(SerialPort, NoticesWhenThePathNamesAnotherDevice) {
-  TempDir dir;
-  ASSERT_FALSE(dir.path().empty());
+  TempFolder dir;
   PseudoTerminal first;
   PseudoTerminal second;
   ASSERT_TRUE(first.ok() && second.ok());
