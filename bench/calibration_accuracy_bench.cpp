@@ -18,6 +18,9 @@
 // Reported per cell and residual: median and 95th percentile of the rotation (deg), translation
 // (cm), time offset (ms) and scale (%) errors; per parameter the RMSE and the root mean CRB and
 // their ratio; the mean NEES (dimension 8) of the reported covariance; trials that did not end ok.
+// Under each cell, the same medians and 95th percentiles for errors drawn from each trial's
+// Cramer-Rao covariance: what an efficient unbiased estimator would reach, so a target below that
+// row is out of reach of any estimator on that trajectory and window.
 // Then the vehicle profile without and with an extrinsic prior (0.1 m, 30 deg).
 #include <algorithm>
 #include <atomic>
@@ -50,7 +53,8 @@ constexpr int kDim = 8;
 
 struct Settings {
   int trials = 100;
-  double duration_s = 30.0;
+  // The window of the speed target (and of the daemon's batch): 60 s.
+  double duration_s = 60.0;
   double knot_spacing_s = 0.1;
   std::vector<TrajectoryProfile> profiles = {TrajectoryProfile::kHandheld,
                                              TrajectoryProfile::kAgile};
@@ -154,8 +158,8 @@ std::vector<radcal::StampedPose> NoiseFreePoses(const radcal::sim::Scenario& sce
 
 struct Trial {
   bool ok = false;
-  Eigen::VectorXd error = Eigen::VectorXd::Zero(kDim);  // scale error relative (fraction)
-  Eigen::VectorXd crb_variance = Eigen::VectorXd::Zero(kDim);
+  Eigen::VectorXd error = Eigen::VectorXd::Zero(kDim);      // scale error relative (fraction)
+  Eigen::MatrixXd crb = Eigen::MatrixXd::Zero(kDim, kDim);  // scale row/column relative
   double nees = 0.0;
   double solve_time_s = 0.0;
 };
@@ -187,10 +191,42 @@ Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual
   const CalibrationResult bound = radcal::calib::CalibrateBatch(
       scenario.radar_frames, NoiseFreePoses(scenario), truth, at_truth);
   if (bound.has_covariance) {
-    trial.crb_variance = bound.covariance.diagonal();
-    trial.crb_variance[7] /= truth.scale * truth.scale;
+    trial.crb = bound.covariance;
+    trial.crb.row(7) /= truth.scale;
+    trial.crb.col(7) /= truth.scale;
   }
   return trial;
+}
+
+// The four error magnitudes the table reports, in its units.
+struct ErrorMagnitudes {
+  std::vector<double> rot_deg, trans_cm, tau_ms, scale_percent;
+
+  void Add(const Eigen::VectorXd& e) {
+    rot_deg.push_back(e.head<3>().norm() / kDeg);
+    trans_cm.push_back(100.0 * e.segment<3>(3).norm());
+    tau_ms.push_back(1e3 * std::abs(e[6]));
+    scale_percent.push_back(100.0 * std::abs(e[7]));
+  }
+};
+
+// Errors an efficient unbiased estimator would make: kDrawsPerTrial draws from every trial's
+// Cramer-Rao covariance.
+ErrorMagnitudes BoundErrors(const std::vector<Trial>& trials) {
+  constexpr int kDrawsPerTrial = 200;
+  radcal::sim::Random rng(4242);
+  ErrorMagnitudes bound;
+  for (const Trial& trial : trials) {
+    if (!trial.ok) continue;
+    const Eigen::LLT<Eigen::MatrixXd> llt(trial.crb);
+    if (llt.info() != Eigen::Success) continue;
+    for (int d = 0; d < kDrawsPerTrial; ++d) {
+      Eigen::VectorXd z(kDim);
+      for (int p = 0; p < kDim; ++p) z[p] = rng.Gaussian(1.0);
+      bound.Add(llt.matrixL() * z);
+    }
+  }
+  return bound;
 }
 
 double Quantile(std::vector<double> values, double q) {
@@ -235,20 +271,18 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
     }
   });
   for (std::size_t k = 0; k < settings.residuals.size(); ++k) {
-    std::vector<double> rot, trans, tau, scale, nees, time;
+    ErrorMagnitudes errors;
+    std::vector<double> nees, time;
     Eigen::VectorXd sq = Eigen::VectorXd::Zero(kDim), crb = Eigen::VectorXd::Zero(kDim);
     int ok = 0;
     for (const Trial& t : trials[k]) {
       time.push_back(t.solve_time_s);
       if (!t.ok) continue;
       ++ok;
-      rot.push_back(t.error.head<3>().norm() / kDeg);
-      trans.push_back(100.0 * t.error.segment<3>(3).norm());
-      tau.push_back(1e3 * std::abs(t.error[6]));
-      scale.push_back(100.0 * std::abs(t.error[7]));
+      errors.Add(t.error);
       nees.push_back(t.nees);
       sq += t.error.cwiseAbs2();
-      crb += t.crb_variance;
+      crb += t.crb.diagonal();
     }
     const double n = std::max(ok, 1);
     const Eigen::VectorXd rmse = (sq / n).cwiseSqrt();
@@ -259,9 +293,18 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
         "| %s | %.2f (%.3f) | %.1f | %s | %.3f / %.3f | %.2f / %.2f | %.2f / %.2f | %.3f / %.3f | "
         "%.2f | %d/%d | %.2f |\n",
         Name(profile), radar_sigma, doppler_sigma, corner_sigma, Name(settings.residuals[k]),
-        Quantile(rot, 0.5), Quantile(rot, 0.95), Quantile(trans, 0.5), Quantile(trans, 0.95),
-        Quantile(tau, 0.5), Quantile(tau, 0.95), Quantile(scale, 0.5), Quantile(scale, 0.95),
-        mean_nees, settings.trials - ok, settings.trials, Quantile(time, 0.5));
+        Quantile(errors.rot_deg, 0.5), Quantile(errors.rot_deg, 0.95),
+        Quantile(errors.trans_cm, 0.5), Quantile(errors.trans_cm, 0.95),
+        Quantile(errors.tau_ms, 0.5), Quantile(errors.tau_ms, 0.95),
+        Quantile(errors.scale_percent, 0.5), Quantile(errors.scale_percent, 0.95), mean_nees,
+        settings.trials - ok, settings.trials, Quantile(time, 0.5));
+    const ErrorMagnitudes bound = BoundErrors(trials[k]);
+    std::printf(
+        "|   | bound (CRB draws) |  |  | %.3f / %.3f | %.2f / %.2f | %.2f / %.2f | %.3f / %.3f | | "
+        "| |\n",
+        Quantile(bound.rot_deg, 0.5), Quantile(bound.rot_deg, 0.95), Quantile(bound.trans_cm, 0.5),
+        Quantile(bound.trans_cm, 0.95), Quantile(bound.tau_ms, 0.5), Quantile(bound.tau_ms, 0.95),
+        Quantile(bound.scale_percent, 0.5), Quantile(bound.scale_percent, 0.95));
     std::printf("|   | RMSE / sqrt(CRB) |  |  |");
     const char* names[kDim] = {"rx", "ry", "rz", "tx", "ty", "tz", "tau", "s"};
     std::string ratios;
