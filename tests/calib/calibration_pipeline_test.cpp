@@ -148,6 +148,26 @@ TEST(CalibrationPipelineTest, VehicleIsDegenerateWithoutPriorAndConvergesWithOne
   EXPECT_GT(with.result.stddev.segment<3>(3).maxCoeff(), 0.01);
 }
 
+// On a minute of driving the closed form and the batch's information both look confident (the
+// pose noise's wobble reads as excitation: 18 of 20 such windows came out `ok` before the motion
+// was judged first), so the motion itself must say degenerate; a user's start changes nothing.
+TEST(CalibrationPipelineTest, VehicleIsDegenerateOnMinuteLongWindowsAndWithAGuess) {
+  for (const std::uint64_t seed : {5000u, 5001u, 5002u}) {
+    const sim::Scenario scenario =
+        sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kVehicle, seed, true, 60.0));
+    const CalibrationReport plain =
+        Calibrate(scenario.radar_frames, scenario.camera_poses, Options(true));
+    EXPECT_EQ(plain.result.status, CalibrationStatus::kDegenerate) << "seed " << seed;
+    EXPECT_NE(plain.result.message.find("turns about one axis only"), std::string::npos)
+        << plain.result.message;
+    CalibrationOptions guessed = Options(true);
+    guessed.initial_guess = Truth(scenario);
+    const CalibrationReport with_guess =
+        Calibrate(scenario.radar_frames, scenario.camera_poses, guessed);
+    EXPECT_EQ(with_guess.result.status, CalibrationStatus::kDegenerate) << "seed " << seed;
+  }
+}
+
 TEST(CalibrationPipelineTest, AUserGuessReplacesTheClosedFormStart) {
   const sim::Scenario scenario =
       sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kHandheld, 25, true, 20.0));

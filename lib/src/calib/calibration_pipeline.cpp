@@ -187,27 +187,47 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
     Report(options, "closed form: no answer (" + report.closed_form_error + ")");
   }
 
+  // The motion decides first whether the window can show the extrinsic at all
+  // (motion_excitation.hpp: two rotation axes, a varying direction of travel). Without that motion
+  // (a car on a plane) and without a prior, the window is degenerate whatever the fits say: the
+  // spline through noisy poses wobbles about every axis, and on a 60 s window of a simulated car
+  // that wobble made the batch's information look sufficient in 18 of 20 trials, with the radar
+  // height "determined" from noise. A start (the user's guess) adds no information; a prior does.
+  // Judged only when the closed form had data enough for an answer: a window too short for that
+  // fails for want of data, which is what the user must hear first.
+  std::optional<MotionExcitation> excitation;
+  if (camera.ok()) excitation = MeasureMotionExcitation(*camera);
+  const bool motion_sufficient = excitation.has_value() && excitation->Sufficient();
+  if (report.closed_form.has_value() && !motion_sufficient && !options.batch.prior.has_value()) {
+    const ClosedFormResult& cf = *report.closed_form;
+    std::string diagnosis = excitation.has_value() ? excitation->description : std::string();
+    if (cf.status == ClosedFormStatus::kDegenerate) {
+      diagnosis = cf.degeneracy.description + "; " + diagnosis;
+    }
+    report.result.status = CalibrationStatus::kDegenerate;
+    report.result.parameters = ParametersOf(cf);
+    report.result.counts.radar_frames_used = cf.frames_used;
+    report.result.counts.radar_frames_rejected = cf.frames_rejected;
+    report.result.counts.camera_poses_used = camera_poses.size();
+    report.result.message = "the motion does not excite every parameter: " + diagnosis +
+                            " (give a prior with --prior, or record more varied motion)";
+    return report;
+  }
+
   // The start of the batch problem, in order of trust: the user's guess, a usable closed form (see
   // below), the prior's extrinsic with the closed form's tau and scale where it has them.
   //
   // The closed form's degeneracy thresholds say whether its answer is a good enough start, not
   // whether the window can be calibrated: rotation, scale or offset above them come from slow
   // translation under camera pose noise, which the linear model takes as noise in its regressors.
-  // So a degenerate closed form still starts the batch when the motion itself can show the
-  // extrinsic (motion_excitation.hpp: two rotation axes, a varying direction of travel); the batch
-  // models the pose noise and its identifiability decides. Without that motion (a planar car) the
-  // batch would count the spline's noise wobble as excitation, and the window is degenerate.
-  // Measured: agile motion at 0.4 px corner noise, closed-form rotation sigma ~3 deg and scale
-  // sigma ~5 %, then every batch ok with mean NEES 7-9; the simulated car degenerate every time.
-  std::optional<MotionExcitation> excitation;
-  if (report.closed_form.has_value() &&
-      report.closed_form->status == ClosedFormStatus::kDegenerate && camera.ok()) {
-    excitation = MeasureMotionExcitation(*camera);
-  }
-  const bool closed_form_usable = report.closed_form.has_value() &&
-                                  (report.closed_form->status != ClosedFormStatus::kDegenerate ||
-                                   (excitation.has_value() && excitation->Sufficient()));
-  if (closed_form_usable && excitation.has_value()) {
+  // So a degenerate closed form still starts the batch when the motion can show the extrinsic; the
+  // batch models the pose noise and its identifiability decides. Measured: agile motion at 0.4 px
+  // corner noise, closed-form rotation sigma ~3 deg and scale sigma ~5 %, then every batch ok with
+  // mean NEES 7-9.
+  const bool closed_form_usable =
+      report.closed_form.has_value() &&
+      (report.closed_form->status != ClosedFormStatus::kDegenerate || motion_sufficient);
+  if (closed_form_usable && report.closed_form->status == ClosedFormStatus::kDegenerate) {
     Report(options, "closed form: " + report.closed_form->degeneracy.description +
                         "; the motion can show the extrinsic, so the batch decides");
   }
@@ -224,21 +244,6 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
       report.initial_guess.time_offset_s = report.closed_form->time_offset_s;
       report.initial_guess.scale = options.batch.metric ? 1.0 : report.closed_form->scale;
     }
-  } else if (report.closed_form.has_value()) {
-    // Degenerate and nothing else to go on: no batch solve can make the window identifiable, and
-    // a number from it would look like an answer. Report the closed form's diagnosis instead.
-    const ClosedFormResult& cf = *report.closed_form;
-    report.result.status = CalibrationStatus::kDegenerate;
-    report.result.parameters = ParametersOf(cf);
-    report.result.message =
-        "the motion does not excite every parameter: " + cf.degeneracy.description +
-        (excitation.has_value() && !excitation->description.empty() ? "; " + excitation->description
-                                                                    : std::string()) +
-        " (give a prior with --prior, or record more varied motion)";
-    report.result.counts.radar_frames_used = cf.frames_used;
-    report.result.counts.radar_frames_rejected = cf.frames_rejected;
-    report.result.counts.camera_poses_used = camera_poses.size();
-    return report;
   } else {
     report.result.message = "no initial guess: the closed form failed (" +
                             report.closed_form_error + ") and no guess or prior was given";
