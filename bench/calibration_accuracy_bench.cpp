@@ -320,7 +320,7 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
 
 void RunVehicle(const Settings& settings) {
   int degenerate_without = 0, ok_with = 0;
-  std::vector<double> height_sigma, height_error;
+  std::vector<double> height_sigma, height_error, nees_with;
   std::mutex mutex;
   ParallelFor(settings.vehicle_trials, settings.threads, [&](int i) {
     const radcal::sim::Scenario scenario = radcal::sim::GenerateScenario(ScenarioFor(
@@ -350,13 +350,18 @@ void RunVehicle(const Settings& settings) {
       height_sigma.push_back(100.0 * with.result.stddev.segment<3>(3).maxCoeff());
       height_error.push_back(100.0 *
                              (with.result.parameters.T_cr.t - scenario.truth.T_cr.t).norm());
+      const Eigen::VectorXd e = ErrorOf(with.result.parameters, TruthOf(scenario));
+      const Eigen::MatrixXd c = with.result.covariance.topLeftCorner(kDim - 1, kDim - 1);
+      nees_with.push_back(e.head(kDim - 1).dot(c.ldlt().solve(e.head(kDim - 1))));
     }
   });
   std::printf(
       "\nvehicle (metric, %d trials): degenerate without prior %d/%d; with prior ok %d/%d, "
-      "largest translation stddev median %.1f cm, translation error median %.1f cm\n",
+      "largest translation stddev median %.1f cm, translation error median %.1f cm, NEES (7) "
+      "median %.1f\n",
       settings.vehicle_trials, degenerate_without, settings.vehicle_trials, ok_with,
-      settings.vehicle_trials, Quantile(height_sigma, 0.5), Quantile(height_error, 0.5));
+      settings.vehicle_trials, Quantile(height_sigma, 0.5), Quantile(height_error, 0.5),
+      Quantile(nees_with, 0.5));
 }
 
 std::vector<std::string> Split(const std::string& text) {
