@@ -50,6 +50,7 @@ using radcal::sim::TrajectoryProfile;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kDim = 8;
+constexpr const char* kNames[kDim] = {"rx", "ry", "rz", "tx", "ty", "tz", "tau", "s"};
 
 struct Settings {
   int trials = 100;
@@ -306,11 +307,10 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
         Quantile(bound.trans_cm, 0.95), Quantile(bound.tau_ms, 0.5), Quantile(bound.tau_ms, 0.95),
         Quantile(bound.scale_percent, 0.5), Quantile(bound.scale_percent, 0.95));
     std::printf("|   | RMSE / sqrt(CRB) |  |  |");
-    const char* names[kDim] = {"rx", "ry", "rz", "tx", "ty", "tz", "tau", "s"};
     std::string ratios;
     for (int p = 0; p < kDim; ++p) {
       char buffer[48];
-      std::snprintf(buffer, sizeof(buffer), " %s %.2f", names[p], rmse[p] / root_crb[p]);
+      std::snprintf(buffer, sizeof(buffer), " %s %.2f", kNames[p], rmse[p] / root_crb[p]);
       ratios += buffer;
     }
     std::printf("%s | | | | | | | |\n", ratios.c_str());
@@ -321,6 +321,7 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
 void RunVehicle(const Settings& settings) {
   int degenerate_without = 0, ok_with = 0;
   std::vector<double> height_sigma, height_error, nees_with;
+  std::vector<std::vector<double>> z_with(kDim - 1);  // |error| / stddev per parameter
   std::mutex mutex;
   ParallelFor(settings.vehicle_trials, settings.threads, [&](int i) {
     const radcal::sim::Scenario scenario = radcal::sim::GenerateScenario(ScenarioFor(
@@ -353,6 +354,9 @@ void RunVehicle(const Settings& settings) {
       const Eigen::VectorXd e = ErrorOf(with.result.parameters, TruthOf(scenario));
       const Eigen::MatrixXd c = with.result.covariance.topLeftCorner(kDim - 1, kDim - 1);
       nees_with.push_back(e.head(kDim - 1).dot(c.ldlt().solve(e.head(kDim - 1))));
+      for (int p = 0; p < kDim - 1; ++p) {
+        z_with[static_cast<std::size_t>(p)].push_back(std::abs(e[p]) / std::sqrt(c(p, p)));
+      }
     }
   });
   std::printf(
@@ -362,6 +366,11 @@ void RunVehicle(const Settings& settings) {
       settings.vehicle_trials, degenerate_without, settings.vehicle_trials, ok_with,
       settings.vehicle_trials, Quantile(height_sigma, 0.5), Quantile(height_error, 0.5),
       Quantile(nees_with, 0.5));
+  std::printf("vehicle with prior, median |error| / stddev:");
+  for (int p = 0; p < kDim - 1; ++p) {
+    std::printf(" %s %.2f", kNames[p], Quantile(z_with[static_cast<std::size_t>(p)], 0.5));
+  }
+  std::printf("\n");
 }
 
 std::vector<std::string> Split(const std::string& text) {
