@@ -21,7 +21,9 @@
 // Under each cell, the same medians and 95th percentiles for errors drawn from each trial's
 // Cramer-Rao covariance: what an efficient unbiased estimator would reach, so a target below that
 // row is out of reach of any estimator on that trajectory and window.
-// Then the vehicle profile without and with an extrinsic prior (0.1 m, 30 deg).
+// Then the vehicle profile without and with an extrinsic prior (0.1 m, 30 deg): NEES and the
+// median |error| / stddev per parameter, against the reported covariance and against the bound at
+// the truth (with the prior, nothing held). --trials 0 runs the vehicle part alone.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -157,6 +159,19 @@ std::vector<radcal::StampedPose> NoiseFreePoses(const radcal::sim::Scenario& sce
   return poses;
 }
 
+// The Fisher information at the truth: the true parameters and the true trajectory (poses
+// without their noise, weighted by the covariances the noisy ones reported). A spline through
+// the noisy poses would not do: its noise-driven accelerations inflate the information of tau.
+CalibrationResult BoundAtTruth(const radcal::sim::Scenario& scenario,
+                               const radcal::calib::BatchCalibrationOptions& options,
+                               double doppler_sigma_mps) {
+  radcal::calib::BatchCalibrationOptions at_truth = options;
+  at_truth.max_iterations = 0;
+  at_truth.ego_velocity.doppler_sigma_mps = doppler_sigma_mps;
+  return radcal::calib::CalibrateBatch(scenario.radar_frames, NoiseFreePoses(scenario),
+                                       TruthOf(scenario), at_truth);
+}
+
 struct Trial {
   bool ok = false;
   Eigen::VectorXd error = Eigen::VectorXd::Zero(kDim);      // scale error relative (fraction)
@@ -183,14 +198,7 @@ Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual
   trial.error = e;
   trial.error[7] = e[7] / truth.scale;
 
-  // The Fisher information at the truth: the true parameters and the true trajectory (poses
-  // without their noise, weighted by the covariances the noisy ones reported). A spline through
-  // the noisy poses would not do: its noise-driven accelerations inflate the information of tau.
-  radcal::calib::BatchCalibrationOptions at_truth = options.batch;
-  at_truth.max_iterations = 0;
-  at_truth.ego_velocity.doppler_sigma_mps = report.doppler_sigma_mps;
-  const CalibrationResult bound = radcal::calib::CalibrateBatch(
-      scenario.radar_frames, NoiseFreePoses(scenario), truth, at_truth);
+  const CalibrationResult bound = BoundAtTruth(scenario, options.batch, report.doppler_sigma_mps);
   if (bound.has_covariance) {
     trial.crb = bound.covariance;
     trial.crb.row(7) /= truth.scale;
@@ -320,8 +328,9 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
 
 void RunVehicle(const Settings& settings) {
   int degenerate_without = 0, ok_with = 0;
-  std::vector<double> height_sigma, height_error, nees_with;
-  std::vector<std::vector<double>> z_with(kDim - 1);  // |error| / stddev per parameter
+  std::vector<double> height_sigma, height_error, nees_with, nees_bound;
+  // |error| / stddev per parameter, the stddev reported and the stddev of the bound.
+  std::vector<std::vector<double>> z_with(kDim - 1), z_bound(kDim - 1);
   std::mutex mutex;
   ParallelFor(settings.vehicle_trials, settings.threads, [&](int i) {
     const radcal::sim::Scenario scenario = radcal::sim::GenerateScenario(ScenarioFor(
@@ -344,6 +353,7 @@ void RunVehicle(const Settings& settings) {
     options.batch.prior = prior;
     const auto with =
         radcal::calib::Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+    const CalibrationResult bound = BoundAtTruth(scenario, options.batch, with.doppler_sigma_mps);
     std::lock_guard lock(mutex);
     if (without.result.status == CalibrationStatus::kDegenerate) ++degenerate_without;
     if (with.result.ok() && with.result.has_covariance) {
@@ -357,6 +367,13 @@ void RunVehicle(const Settings& settings) {
       for (int p = 0; p < kDim - 1; ++p) {
         z_with[static_cast<std::size_t>(p)].push_back(std::abs(e[p]) / std::sqrt(c(p, p)));
       }
+      if (bound.has_covariance) {
+        const Eigen::MatrixXd b = bound.covariance.topLeftCorner(kDim - 1, kDim - 1);
+        nees_bound.push_back(e.head(kDim - 1).dot(b.ldlt().solve(e.head(kDim - 1))));
+        for (int p = 0; p < kDim - 1; ++p) {
+          z_bound[static_cast<std::size_t>(p)].push_back(std::abs(e[p]) / std::sqrt(b(p, p)));
+        }
+      }
     }
   });
   std::printf(
@@ -369,6 +386,13 @@ void RunVehicle(const Settings& settings) {
   std::printf("vehicle with prior, median |error| / stddev:");
   for (int p = 0; p < kDim - 1; ++p) {
     std::printf(" %s %.2f", kNames[p], Quantile(z_with[static_cast<std::size_t>(p)], 0.5));
+  }
+  std::printf(
+      "\nvehicle with prior, against the bound (%zu trials): NEES (7) median %.1f, "
+      "median |error| / bound stddev:",
+      nees_bound.size(), Quantile(nees_bound, 0.5));
+  for (int p = 0; p < kDim - 1; ++p) {
+    std::printf(" %s %.2f", kNames[p], Quantile(z_bound[static_cast<std::size_t>(p)], 0.5));
   }
   std::printf("\n");
 }
@@ -433,7 +457,7 @@ bool Parse(int argc, char** argv, Settings* settings) {
       return false;
     }
   }
-  return (argc % 2) == 1 && settings->trials > 0 && settings->duration_s > 0.0;
+  return (argc % 2) == 1 && settings->trials >= 0 && settings->duration_s > 0.0;
 }
 
 }  // namespace
@@ -450,6 +474,7 @@ int main(int argc, char** argv) {
         argv[0]);
     return 2;
   }
+  if (settings.trials == 0) settings.profiles.clear();
   std::printf(
       "calibration accuracy: %d trials per cell, %.0f s windows, %.0f ms knots, unknown "
       "scale, no initial guess\n\n",

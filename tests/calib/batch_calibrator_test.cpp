@@ -17,6 +17,9 @@
 #include <tuple>
 
 #include "batch_test_support.hpp"
+#include "radcal/calib/camera_velocity.hpp"
+#include "radcal/calib/held_direction_manifold.hpp"
+#include "radcal/calib/motion_excitation.hpp"
 
 namespace radcal::calib {
 namespace {
@@ -245,6 +248,72 @@ TEST(BatchCalibratorTest, VehicleIsDegenerateWithoutPriorAndUsableWithIt) {
   EXPECT_GT(r.stddev[4], 0.09);
   EXPECT_LE(r.stddev[4], 0.1 + 1e-9);
   EXPECT_GT(r.stddev[4], 5.0 * std::max(r.stddev[3], r.stddev[5]));
+}
+
+// Directions held at the prior, those the motion of a car cannot show (motion_excitation.hpp, as
+// the pipeline picks them): the solve moves R_cr and t_cr only across them, the covariance gives
+// them the prior's variance and no correlation, across them the truth is within the reported
+// uncertainty, and the result names them. The rotation is held to second order: steps across the
+// axis compose into a turn about it of at most half the square of the distance moved.
+TEST(BatchCalibratorTest, HeldDirectionsKeepThePriorsValueAndVariance) {
+  const sim::Scenario scenario =
+      sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kVehicle, 3, true));
+  const CalibrationParameters truth = Truth(scenario);
+  const Result<CameraVelocity> camera = CameraVelocity::Fit(scenario.camera_poses);
+  ASSERT_TRUE(camera.ok());
+  const MotionExcitation excitation = MeasureMotionExcitation(*camera);
+  ASSERT_FALSE(excitation.rotates_about_two_axes);
+  ASSERT_FALSE(excitation.direction_varies);
+  const Eigen::Vector3d about = excitation.principal_travel_direction;
+  const Eigen::Vector3d along = excitation.principal_rotation_axis;
+  ExtrinsicPrior prior;
+  prior.T_cr = Perturb(truth, 98, 5.0 * kDeg, 0.05, 0.0, 0.0).T_cr;
+  prior.hold_rotation_about = about;
+  prior.hold_translation_along = along;
+  BatchCalibrationOptions options = Options(true, RadarResidualKind::kDoppler);
+  options.prior = prior;
+  CalibrationParameters start = truth;
+  start.T_cr = prior.T_cr;
+  const CalibrationResult r =
+      CalibrateBatch(scenario.radar_frames, scenario.camera_poses, start, options);
+  ASSERT_EQ(r.status, CalibrationStatus::kOk) << r.message;
+
+  const Eigen::Vector3d turned =
+      geometry::LogSO3<double>(r.parameters.T_cr.R * prior.T_cr.R.transpose());
+  const Eigen::Vector3d moved = r.parameters.T_cr.t - prior.T_cr.t;
+  EXPECT_GT(turned.norm(), 1e-3);  // the free directions did move
+  EXPECT_LE(std::abs(turned.dot(about)), 0.5 * turned.squaredNorm() + 1e-12);
+  EXPECT_GT(moved.norm(), 1e-3);
+  EXPECT_NEAR(moved.dot(along), 0.0, 1e-12);
+
+  // Covariance times a held direction: the prior's variance along it, nothing elsewhere.
+  const double var_r = prior.rotation_sigma_rad * prior.rotation_sigma_rad;
+  const double var_t = prior.translation_sigma_m * prior.translation_sigma_m;
+  const Eigen::VectorXd rotation_column = r.covariance.leftCols<3>() * about;
+  const Eigen::VectorXd translation_column = r.covariance.middleCols<3>(3) * along;
+  EXPECT_LE((rotation_column.head<3>() - var_r * about).norm(), 1e-9 * var_r);
+  EXPECT_LE(rotation_column.tail(rotation_column.size() - 3).norm(), 1e-9 * var_r);
+  EXPECT_LE((translation_column.segment<3>(3) - var_t * along).norm(), 1e-9 * var_t);
+  EXPECT_LE(translation_column.head<3>().norm() +
+                translation_column.tail(translation_column.size() - 6).norm(),
+            1e-9 * var_t);
+
+  // Across the held directions the truth is within the reported uncertainty.
+  const Eigen::VectorXd e = Error(r, truth, false);
+  const auto expect_within = [&](const Eigen::Matrix<double, 3, 2>& plane, Eigen::Index at) {
+    const Eigen::Vector2d error = plane.transpose() * e.segment<3>(at);
+    const Eigen::Matrix2d covariance = plane.transpose() * r.covariance.block<3, 3>(at, at) * plane;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LE(std::abs(error[i]), 4.0 * std::sqrt(covariance(i, i))) << at << " " << i;
+    }
+  };
+  expect_within(OrthogonalPlaneBasis(about), 0);
+  expect_within(OrthogonalPlaneBasis(along), 3);
+  EXPECT_LE(std::abs(e[6]), 4.0 * r.stddev[6]);
+  ASSERT_EQ(r.held_at_prior.size(), 2u);
+  EXPECT_EQ(r.held_at_prior[0].rfind("rotation about camera (", 0), 0u) << r.held_at_prior[0];
+  EXPECT_EQ(r.held_at_prior[1].rfind("translation along camera (", 0), 0u) << r.held_at_prior[1];
+  EXPECT_NE(r.message.find("taken from the prior"), std::string::npos) << r.message;
 }
 
 TEST(BatchCalibratorTest, OffsetBeyondTheWindowIsFlagged) {

@@ -120,8 +120,9 @@ TEST(CalibrationPipelineTest, TwentyPercentOutliersDoNotBiasTheResult) {
 }
 
 // Planar driving leaves the radar height (and more) unobservable: without a prior the answer is
-// `degenerate`, never a number dressed as a success; with the prior it converges and reports
-// an uncertainty no smaller than the prior allows on the unexcited height.
+// `degenerate`, never a number dressed as a success; with the prior it converges, keeps the
+// prior's values where the motion shows nothing (the lever arm along the yaw axis, camera y; the
+// rotation about the direction of travel, camera z) and reports the prior's uncertainty there.
 TEST(CalibrationPipelineTest, VehicleIsDegenerateWithoutPriorAndConvergesWithOne) {
   const sim::Scenario scenario =
       sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kVehicle, 24, true));
@@ -133,19 +134,48 @@ TEST(CalibrationPipelineTest, VehicleIsDegenerateWithoutPriorAndConvergesWithOne
   CalibrationOptions options = Options(true);
   ExtrinsicPrior prior;
   prior.T_cr = geometry::SE3<double>{
-      geometry::ExpSO3<double>(Eigen::Vector3d(0.0, 5.0 * kDeg, 0.0)) * scenario.truth.T_cr.R,
+      geometry::ExpSO3<double>(Eigen::Vector3d(0.0, 5.0 * kDeg, 10.0 * kDeg)) *
+          scenario.truth.T_cr.R,
       scenario.truth.T_cr.t + Eigen::Vector3d(0.03, -0.02, 0.05)};
   options.batch.prior = prior;
   const CalibrationReport with = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
   ASSERT_EQ(with.result.status, CalibrationStatus::kOk) << with.result.message;
+  EXPECT_EQ(with.initial_guess_source, InitialGuessSource::kPrior);
   const Eigen::VectorXd e = Error(with.result, Truth(scenario), false);
   for (Eigen::Index i = 0; i < e.size(); ++i) {
     EXPECT_LE(std::abs(e[i]), 4.0 * with.result.stddev[i])
         << with.result.parameter_names[static_cast<std::size_t>(i)];
   }
-  // The prior's own 0.1 m bounds what the data cannot improve; the reported sigma must show that
-  // some translation direction is known only to a few centimetres, not to millimetres.
-  EXPECT_GT(with.result.stddev.segment<3>(3).maxCoeff(), 0.01);
+  ASSERT_EQ(with.result.held_at_prior.size(), 2u) << with.result.message;
+  // The prior's 10 deg about the direction of travel and its -2 cm along the yaw axis stay (to
+  // the tilt of those axes in the camera frame), with the prior's 30 deg and 10 cm as stddev.
+  EXPECT_NEAR(e[2], 10.0 * kDeg, 1.0 * kDeg);
+  EXPECT_NEAR(with.result.stddev[2], prior.rotation_sigma_rad, 0.05 * prior.rotation_sigma_rad);
+  EXPECT_NEAR(e[4], -0.02, 0.005);
+  EXPECT_NEAR(with.result.stddev[4], prior.translation_sigma_m, 0.05 * prior.translation_sigma_m);
+}
+
+// On a minute of driving, a start that the pose noise's wobble had fitted (the closed form's)
+// put the rotation about the direction of travel up to 160 deg off, and with it t_z, each
+// claimed to a few of its reported stddev (30 of them: NEES in the thousands). From the prior,
+// with what the motion cannot show held there, every parameter is within its uncertainty.
+TEST(CalibrationPipelineTest, VehicleWithAPriorOnAMinuteIsWithinItsUncertainty) {
+  for (const std::uint64_t seed : {5000u, 5003u}) {
+    const sim::Scenario scenario =
+        sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kVehicle, seed, true, 60.0));
+    CalibrationOptions options = Options(true);
+    ExtrinsicPrior prior;
+    prior.T_cr = testing::Perturb(Truth(scenario), seed, 5.0 * kDeg, 0.03, 0.0, 0.0).T_cr;
+    options.batch.prior = prior;
+    const CalibrationReport report =
+        Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+    ASSERT_EQ(report.result.status, CalibrationStatus::kOk) << report.result.message;
+    const Eigen::VectorXd e = Error(report.result, Truth(scenario), false);
+    for (Eigen::Index i = 0; i < e.size(); ++i) {
+      EXPECT_LE(std::abs(e[i]), 4.0 * report.result.stddev[i])
+          << "seed " << seed << " " << report.result.parameter_names[static_cast<std::size_t>(i)];
+    }
+  }
 }
 
 // On a minute of driving the closed form and the batch's information both look confident (the

@@ -237,6 +237,13 @@ TEST(CalibrateCommandVehicle, DegenerateWithoutPriorAndOkWithOne) {
   const json result = json::parse(ReadAll(with_prior));
   EXPECT_EQ(result["status"], "ok");
   EXPECT_TRUE(result["settings"]["prior"].get<bool>());
+  // What a car cannot show is named, and its stddev is the prior's (30 deg, 10 cm).
+  ASSERT_EQ(result["held_at_prior"].size(), 2u) << result["held_at_prior"].dump();
+  EXPECT_EQ(result["held_at_prior"][0].get<std::string>().rfind("rotation about camera", 0), 0u);
+  EXPECT_EQ(result["held_at_prior"][1].get<std::string>().rfind("translation along camera", 0), 0u);
+  EXPECT_NEAR(result["stddev"]["rotation_deg"][2].get<double>(), 30.0, 1.5);
+  EXPECT_NEAR(result["stddev"]["translation_m"][1].get<double>(), 0.1, 0.005);
+  EXPECT_TRUE(degenerate["held_at_prior"].empty());
 }
 
 }  // namespace

@@ -193,6 +193,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
     out["covariance"] = nullptr;
   }
   if (degenerate) out["unreliable_estimate"] = ParametersJson(r.parameters);
+  out["held_at_prior"] = r.held_at_prior;
   // One scale per camera segment (visual odometry restarts): `scale` above is the first one.
   json segments = json::array();
   if (ok) {

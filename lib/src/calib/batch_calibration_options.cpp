@@ -78,6 +78,12 @@ bool BatchCalibrationOptions::IsValid(std::string* error) const {
         (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0.0) {
       return Fail(error, "prior.T_cr must be finite with a rotation matrix");
     }
+    for (const std::optional<Eigen::Vector3d>& held :
+         {prior->hold_rotation_about, prior->hold_translation_along}) {
+      if (held && !(held->allFinite() && std::abs(held->norm() - 1.0) < 1e-6)) {
+        return Fail(error, "prior: a held direction must be a finite unit vector");
+      }
+    }
   }
   if (max_iterations < 0) return Fail(error, "max_iterations must be >= 0");
   if (num_threads < 1) return Fail(error, "num_threads must be >= 1");

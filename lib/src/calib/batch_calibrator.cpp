@@ -24,6 +24,7 @@
 
 #include "radcal/calib/batch_rotation_manifold.hpp"
 #include "radcal/calib/camera_segment.hpp"
+#include "radcal/calib/held_direction_manifold.hpp"
 #include "radcal/calib/residual_camera_pose.hpp"
 #include "radcal/calib/residual_doppler.hpp"
 #include "radcal/calib/residual_ego_velocity.hpp"
@@ -207,6 +208,46 @@ bool MarginalInformation(ceres::Problem& problem, const std::vector<double*>& kn
   return true;
 }
 
+// The information of the calibration blocks, solved with the held directions of `prior` left out
+// of their tangents (held_direction_manifold.hpp), in the coordinates of parameter_names: the free
+// part through the bases of the held planes, and each held direction with the prior's information
+// alone. What the data seemed to say along a held direction, and its coupling to the rest, is
+// dropped: it is the fit of the noise that holding the direction avoids.
+Eigen::MatrixXd WithHeldDirections(const Eigen::MatrixXd& reduced, const ExtrinsicPrior& prior) {
+  const Eigen::Index rotation = prior.hold_rotation_about ? 2 : 3;
+  const Eigen::Index translation = prior.hold_translation_along ? 2 : 3;
+  const Eigen::Index rest = reduced.rows() - rotation - translation;
+  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(6 + rest, reduced.rows());
+  if (prior.hold_rotation_about) {
+    basis.block<3, 2>(0, 0) = OrthogonalPlaneBasis(*prior.hold_rotation_about);
+  } else {
+    basis.block<3, 3>(0, 0).setIdentity();
+  }
+  if (prior.hold_translation_along) {
+    basis.block<3, 2>(3, rotation) = OrthogonalPlaneBasis(*prior.hold_translation_along);
+  } else {
+    basis.block<3, 3>(3, rotation).setIdentity();
+  }
+  basis.bottomRightCorner(rest, rest).setIdentity();
+  Eigen::MatrixXd full = basis * reduced * basis.transpose();
+  if (const auto& a = prior.hold_rotation_about) {
+    full.block<3, 3>(0, 0) +=
+        *a * a->transpose() / (prior.rotation_sigma_rad * prior.rotation_sigma_rad);
+  }
+  if (const auto& a = prior.hold_translation_along) {
+    full.block<3, 3>(3, 3) +=
+        *a * a->transpose() / (prior.translation_sigma_m * prior.translation_sigma_m);
+  }
+  return full;
+}
+
+// "camera (0.02, -0.99, 0.05)", for messages.
+std::string CameraDirection(const Eigen::Vector3d& a) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "camera (%.2f, %.2f, %.2f)", a.x(), a.y(), a.z());
+  return buffer;
+}
+
 }  // namespace
 
 CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
@@ -388,6 +429,21 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   ceres::Problem problem(problem_options);
   ceres::EigenQuaternionManifold knot_manifold;
   RotationVectorQuaternionManifold extrinsic_manifold;
+  // Directions only the prior determines keep their start (ExtrinsicPrior::hold_*).
+  const ExtrinsicPrior* held =
+      options.prior && (options.prior->hold_rotation_about || options.prior->hold_translation_along)
+          ? &*options.prior
+          : nullptr;
+  std::optional<HeldAxisRotationManifold> held_rotation_manifold;
+  std::optional<HeldDirectionTranslationManifold> held_translation_manifold;
+  if (held != nullptr && held->hold_rotation_about) {
+    held_rotation_manifold.emplace(
+        new HeldAxisRotationPlus{OrthogonalPlaneBasis(*held->hold_rotation_about)});
+  }
+  if (held != nullptr && held->hold_translation_along) {
+    held_translation_manifold.emplace(
+        new HeldDirectionTranslationPlus{OrthogonalPlaneBasis(*held->hold_translation_along)});
+  }
   ceres::HuberLoss camera_rotation_loss(options.camera_huber_sigmas);
   ceres::HuberLoss camera_position_loss(options.camera_huber_sigmas);
   // A whole-pose block has 6 whitened components: 1.25 x the threshold of the 3-component blocks
@@ -401,8 +457,15 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
       problem.AddParameterBlock(segment.position_knots[i].data(), 3);
     }
   }
-  problem.AddParameterBlock(q_cr.data(), 4, &extrinsic_manifold);
-  problem.AddParameterBlock(t_cr.data(), 3);
+  problem.AddParameterBlock(q_cr.data(), 4,
+                            held_rotation_manifold
+                                ? static_cast<ceres::Manifold*>(&*held_rotation_manifold)
+                                : &extrinsic_manifold);
+  if (held_translation_manifold) {
+    problem.AddParameterBlock(t_cr.data(), 3, &*held_translation_manifold);
+  } else {
+    problem.AddParameterBlock(t_cr.data(), 3);
+  }
   problem.AddParameterBlock(&tau, 1);
   problem.SetParameterLowerBound(&tau, 0, -window_s);
   problem.SetParameterUpperBound(&tau, 0, window_s);
@@ -703,6 +766,7 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
                   "the camera trajectory is not determined by the poses (singular spline "
                   "information)");
   }
+  if (held != nullptr) information = WithHeldDirections(information, *held);
   result.identifiability =
       AnalyzeIdentifiability(information, estimated_scales, options.identifiability);
 
@@ -726,6 +790,21 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
 
   // --- Verdict ------------------------------------------------------------------------------
   result.status = CalibrationStatus::kOk;
+  if (held != nullptr) {
+    if (held->hold_rotation_about) {
+      result.held_at_prior.push_back("rotation about " +
+                                     CameraDirection(*held->hold_rotation_about));
+    }
+    if (held->hold_translation_along) {
+      result.held_at_prior.push_back("translation along " +
+                                     CameraDirection(*held->hold_translation_along));
+    }
+    std::string held_list;
+    for (const std::string& direction : result.held_at_prior) {
+      held_list += (held_list.empty() ? "" : " and ") + direction;
+    }
+    result.message = held_list + " taken from the prior: the motion does not show them";
+  }
   if (!result.identifiability.identifiable) {
     result.status = CalibrationStatus::kDegenerate;
     result.message = result.identifiability.description;

@@ -223,17 +223,41 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
   // So a degenerate closed form still starts the batch when the motion can show the extrinsic; the
   // batch models the pose noise and its identifiability decides. Measured: agile motion at 0.4 px
   // corner noise, closed-form rotation sigma ~3 deg and scale sigma ~5 %, then every batch ok with
-  // mean NEES 7-9.
-  const bool closed_form_usable =
-      report.closed_form.has_value() &&
-      (report.closed_form->status != ClosedFormStatus::kDegenerate || motion_sufficient);
+  // mean NEES 7-9. Without that motion (only with a prior, see above) the closed form's extrinsic
+  // is fitted to the pose noise along the directions the motion does not show, however confident
+  // its status: on 60 s car windows it started the batch up to 160 deg off about the direction of
+  // travel, a local minimum the batch kept against the prior. The prior starts the batch then.
+  const bool closed_form_usable = report.closed_form.has_value() && motion_sufficient;
   if (closed_form_usable && report.closed_form->status == ClosedFormStatus::kDegenerate) {
     Report(options, "closed form: " + report.closed_form->degeneracy.description +
                         "; the motion can show the extrinsic, so the batch decides");
   }
-  if (options.initial_guess.has_value()) {
+  // Without the motion, the prior alone knows the directions the motion cannot show: the batch
+  // holds them at the prior's values (ExtrinsicPrior::hold_*), so the extrinsic starts at the
+  // prior even when the user gave a guess (whose offset and scale are kept).
+  CalibrationOptions batch_options = options;
+  const bool hold = !motion_sufficient && excitation.has_value() && options.batch.prior.has_value();
+  if (hold) {
+    // A unit vector, or zero when the window had no motion to judge (nothing to hold then).
+    const auto unit = [](const Eigen::Vector3d& v) -> std::optional<Eigen::Vector3d> {
+      if (!(v.norm() > 0.5)) return std::nullopt;
+      return v;
+    };
+    ExtrinsicPrior& prior = *batch_options.batch.prior;
+    if (!excitation->rotates_about_two_axes) {
+      prior.hold_translation_along = unit(excitation->principal_rotation_axis);
+    }
+    if (!excitation->direction_varies) {
+      prior.hold_rotation_about = unit(excitation->principal_travel_direction);
+    }
+  }
+  if (options.initial_guess.has_value() && !hold) {
     report.initial_guess_source = InitialGuessSource::kUser;
     report.initial_guess = *options.initial_guess;
+  } else if (options.initial_guess.has_value()) {
+    report.initial_guess_source = InitialGuessSource::kPrior;
+    report.initial_guess = *options.initial_guess;
+    report.initial_guess.T_cr = options.batch.prior->T_cr;
   } else if (closed_form_usable) {
     report.initial_guess_source = InitialGuessSource::kClosedForm;
     report.initial_guess = ParametersOf(*report.closed_form);
@@ -264,7 +288,8 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
   Report(options, std::string("batch: ") + ToString(options.batch.radar_residual) + " residual, " +
                       Fixed(1e3 * ToSeconds(options.batch.knot_spacing), 0) +
                       " ms knots, start from " + ToString(report.initial_guess_source));
-  report.result = CalibrateBatch(radar_frames, camera_poses, report.initial_guess, options.batch);
+  report.result =
+      CalibrateBatch(radar_frames, camera_poses, report.initial_guess, batch_options.batch);
   Report(options, std::string("batch: ") + ToString(report.result.status) + " after " +
                       Fixed(report.result.solver.total_time_s, 2) + " s");
 

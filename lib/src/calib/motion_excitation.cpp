@@ -27,11 +27,9 @@ MotionExcitation MeasureMotionExcitation(const CameraVelocity& camera,
   }
   rates /= static_cast<double>(samples.size());
   // Eigen sorts the eigenvalues of a self-adjoint matrix in increasing order.
-  const Eigen::Vector3d rate_eigenvalues =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(rates, Eigen::EigenvaluesOnly)
-          .eigenvalues()
-          .cwiseMax(0.0);
-  excitation.axis_rates_radps = rate_eigenvalues.reverse().cwiseSqrt();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> rate_axes(rates);
+  excitation.axis_rates_radps = rate_axes.eigenvalues().cwiseMax(0.0).reverse().cwiseSqrt();
+  excitation.principal_rotation_axis = rate_axes.eigenvectors().col(2).normalized();
 
   const double min_speed =
       options.min_relative_speed * std::sqrt(speed_sq_sum / static_cast<double>(samples.size()));
@@ -46,10 +44,9 @@ MotionExcitation MeasureMotionExcitation(const CameraVelocity& camera,
   }
   if (moving > 0) {
     directions /= static_cast<double>(moving);
-    excitation.direction_spread =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(directions, Eigen::EigenvaluesOnly)
-            .eigenvalues()
-            .reverse();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(directions);
+    excitation.direction_spread = spread.eigenvalues().reverse();
+    excitation.principal_travel_direction = spread.eigenvectors().col(2).normalized();
   }
   excitation.rotates_about_two_axes =
       excitation.axis_rates_radps[1] >= options.min_second_axis_rate_radps;

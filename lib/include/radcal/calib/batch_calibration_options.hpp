@@ -44,6 +44,13 @@ struct ExtrinsicPrior {
   geometry::SE3<double> T_cr;
   double translation_sigma_m = 0.1;
   double rotation_sigma_rad = 0.5235987755982988;  // 30 deg
+  /// Directions that only the prior determines (unit vectors, camera frame): the solve does not
+  /// rotate R_cr about hold_rotation_about nor move t_cr along hold_translation_along from the
+  /// start, and the covariance gives them the prior's variance, uncorrelated with the rest
+  /// (held_direction_manifold.hpp). The pipeline sets them from the motion (motion_excitation.hpp):
+  /// the rotation about the only direction of travel, the lever arm along the only rotation axis.
+  std::optional<Eigen::Vector3d> hold_rotation_about;
+  std::optional<Eigen::Vector3d> hold_translation_along;
 };
 
 struct BatchCalibrationOptions {

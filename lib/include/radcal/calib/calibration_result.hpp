@@ -92,6 +92,10 @@ struct CalibrationResult {
   Eigen::MatrixXd covariance;
   Eigen::VectorXd stddev;
   bool has_covariance = false;
+  /// The directions held at the prior (ExtrinsicPrior::hold_*), in words: "rotation about camera
+  /// (0.01, 0.00, 1.00)", "translation along camera (0.00, -1.00, 0.02)". Their estimate is the
+  /// prior's and their variance the prior's.
+  std::vector<std::string> held_at_prior;
   Identifiability identifiability;
   ResidualStatistics residuals;
   DataCounts counts;

@@ -42,6 +42,12 @@ struct MotionExcitation {
   Eigen::Vector3d axis_rates_radps = Eigen::Vector3d::Zero();
   /// Eigenvalues of the velocity-direction spread, descending (sum 1 when any sample counted).
   Eigen::Vector3d direction_spread = Eigen::Vector3d::Zero();
+  /// Unit vectors in the camera frame (sign arbitrary), zero when there was nothing to judge: the
+  /// axis of the largest rotation rate, and the direction of travel most samples share. When one
+  /// of the two conditions fails, these are the directions the window cannot show: the lever arm
+  /// along principal_rotation_axis, the rotation about principal_travel_direction.
+  Eigen::Vector3d principal_rotation_axis = Eigen::Vector3d::Zero();
+  Eigen::Vector3d principal_travel_direction = Eigen::Vector3d::Zero();
   bool rotates_about_two_axes = false;
   bool direction_varies = false;
   /// What is missing, in words a technician can act on; empty when both hold.
