@@ -6,6 +6,9 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#include "radcal/radar/direction_noise.hpp"
 
 namespace radcal::radar {
 
@@ -371,22 +374,19 @@ void EgoVelocityEstimator::Gate(const RadarFrame& frame, bool planar) {
     const double ux = x / norm;
     const double uy = y / norm;
     const double uz = planar ? 0.0 : z / norm;
-    // du/daz = (uy, -ux, 0) and du/del = (-ux uz / h, -uy uz / h, h), h = cos(el) (see the header
-    // of radar_simulator.hpp for the angles); at the zenith the azimuth is undefined and so is
-    // du/del, and the point's angle noise is ignored.
-    const double h = std::sqrt(ux * ux + uy * uy);
+    // The angle noise's gradients, scaled by the angle sigmas (direction_noise.hpp).
+    const DirectionGradients g = DirectionGradientsOf(Eigen::Vector3d(ux, uy, uz));
     ws_.index.push_back(static_cast<std::uint32_t>(k));
     ws_.ux.push_back(ux);
     ws_.uy.push_back(uy);
     ws_.uz.push_back(uz);
     ws_.y.push_back(-doppler);
-    ws_.gax.push_back(sigma_az * uy);
-    ws_.gay.push_back(-sigma_az * ux);
-    ws_.gaz.push_back(0.0);
-    const bool has_elevation = h > 1e-9;
-    ws_.gex.push_back(has_elevation ? -sigma_el * ux * uz / h : 0.0);
-    ws_.gey.push_back(has_elevation ? -sigma_el * uy * uz / h : 0.0);
-    ws_.gez.push_back(has_elevation ? sigma_el * h : 0.0);
+    ws_.gax.push_back(sigma_az * g.azimuth.x());
+    ws_.gay.push_back(sigma_az * g.azimuth.y());
+    ws_.gaz.push_back(sigma_az * g.azimuth.z());
+    ws_.gex.push_back(sigma_el * g.elevation.x());
+    ws_.gey.push_back(sigma_el * g.elevation.y());
+    ws_.gez.push_back(sigma_el * g.elevation.z());
   }
   ws_.y_unwrapped.assign(ws_.y.begin(), ws_.y.end());
   ws_.inlier.assign(ws_.size(), 0);
