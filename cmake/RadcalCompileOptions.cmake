@@ -17,6 +17,10 @@ if(RADCAL_SANITIZE)
     # CI over its budget. ASan still traps null and out-of-object accesses; the clang `fuzz`
     # preset keeps the whole of -fsanitize=undefined on every parser.
     list(APPEND radcal_sanitizers -fno-sanitize=null,alignment,object-size)
+    # The asan preset builds at -O1 (a quarter less compile time on the Ceres/Jet units than -O2),
+    # where GCC 12 reports -Wmaybe-uninitialized inside Eigen's fixed-size expressions (through
+    # SE3::Inverse) that -O2 and the release build do not; the release build keeps the warning.
+    list(APPEND radcal_sanitizers -Wno-maybe-uninitialized)
   endif()
   target_compile_options(radcal_compile_options INTERFACE ${radcal_sanitizers})
   target_link_options(radcal_compile_options INTERFACE -fsanitize=address,undefined)
