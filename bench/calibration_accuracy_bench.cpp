@@ -162,12 +162,15 @@ std::vector<radcal::StampedPose> NoiseFreePoses(const radcal::sim::Scenario& sce
 // The Fisher information at the truth: the true parameters and the true trajectory (poses
 // without their noise, weighted by the covariances the noisy ones reported). A spline through
 // the noisy poses would not do: its noise-driven accelerations inflate the information of tau.
+// The noise is the one the calibration measured (report).
 CalibrationResult BoundAtTruth(const radcal::sim::Scenario& scenario,
                                const radcal::calib::BatchCalibrationOptions& options,
-                               double doppler_sigma_mps) {
+                               const radcal::calib::CalibrationReport& report) {
   radcal::calib::BatchCalibrationOptions at_truth = options;
   at_truth.max_iterations = 0;
-  at_truth.ego_velocity.doppler_sigma_mps = doppler_sigma_mps;
+  at_truth.ego_velocity.doppler_sigma_mps = report.doppler_sigma_mps;
+  at_truth.ego_velocity.azimuth_sigma_rad = report.azimuth_sigma_rad;
+  at_truth.ego_velocity.elevation_sigma_rad = report.elevation_sigma_rad;
   return radcal::calib::CalibrateBatch(scenario.radar_frames, NoiseFreePoses(scenario),
                                        TruthOf(scenario), at_truth);
 }
@@ -198,7 +201,7 @@ Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual
   trial.error = e;
   trial.error[7] = e[7] / truth.scale;
 
-  const CalibrationResult bound = BoundAtTruth(scenario, options.batch, report.doppler_sigma_mps);
+  const CalibrationResult bound = BoundAtTruth(scenario, options.batch, report);
   if (bound.has_covariance) {
     trial.crb = bound.covariance;
     trial.crb.row(7) /= truth.scale;
@@ -353,7 +356,7 @@ void RunVehicle(const Settings& settings) {
     options.batch.prior = prior;
     const auto with =
         radcal::calib::Calibrate(scenario.radar_frames, scenario.camera_poses, options);
-    const CalibrationResult bound = BoundAtTruth(scenario, options.batch, with.doppler_sigma_mps);
+    const CalibrationResult bound = BoundAtTruth(scenario, options.batch, with);
     std::lock_guard lock(mutex);
     if (without.result.status == CalibrationStatus::kDegenerate) ++degenerate_without;
     if (with.result.ok() && with.result.has_covariance) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,37 @@ TEST_P(DopplerNoiseTest, FindsTheSimulatedNoiseFromAnyStart) {
 INSTANTIATE_TEST_SUITE_P(Starts, DopplerNoiseTest,
                          ::testing::Values(NoiseCase{0.16, 0.05}, NoiseCase{0.05, 0.05},
                                            NoiseCase{0.05, 0.5}, NoiseCase{0.4, 0.05}));
+
+// A car at 2-8 m/s sees its static world across many lines of sight in azimuth: the spread's
+// growth with the speed across them tells the simulator's azimuth noise (0.01 rad) and the Doppler
+// noise without it. Its scatterers lie near the horizon, so the elevation noise (0.02 rad) barely
+// widens the spread there: it is measured to within the error bound or not at all, never guessed.
+// Walking pace tells neither angle.
+TEST(DopplerNoise, MeasuresTheAngleNoiseOfAFastRecording) {
+  sim::ScenarioOptions options =
+      sim::ScenarioOptions::ForProfile(sim::TrajectoryProfile::kVehicle, 8);
+  options.duration_s = 60.0;
+  const sim::Scenario car = sim::GenerateScenario(options);
+  const Result<DopplerNoiseEstimate> fast = EstimateDopplerNoise(car.radar_frames, {});
+  ASSERT_TRUE(fast.ok()) << fast.error().ToString();
+  std::printf("car: sigma %.4f m/s, Doppler alone %.4f m/s, azimuth %s, elevation %s\n",
+              fast->sigma_mps, fast->doppler_only_sigma_mps,
+              fast->azimuth_sigma_rad ? std::to_string(*fast->azimuth_sigma_rad).c_str() : "-",
+              fast->elevation_sigma_rad ? std::to_string(*fast->elevation_sigma_rad).c_str() : "-");
+  ASSERT_TRUE(fast->azimuth_sigma_rad.has_value());
+  EXPECT_NEAR(*fast->azimuth_sigma_rad, options.radar.azimuth_sigma_rad, 0.002);
+  if (fast->elevation_sigma_rad.has_value()) {
+    EXPECT_NEAR(*fast->elevation_sigma_rad, options.radar.elevation_sigma_rad, 0.005);
+  }
+  EXPECT_NEAR(fast->doppler_only_sigma_mps, options.radar.doppler_sigma_mps, 0.003);
+  EXPECT_GT(fast->sigma_mps, fast->doppler_only_sigma_mps);
+
+  const Result<DopplerNoiseEstimate> slow = EstimateDopplerNoise(Recording(0.05, 3), {});
+  ASSERT_TRUE(slow.ok()) << slow.error().ToString();
+  EXPECT_FALSE(slow->azimuth_sigma_rad.has_value()) << *slow->azimuth_sigma_rad;
+  EXPECT_FALSE(slow->elevation_sigma_rad.has_value()) << *slow->elevation_sigma_rad;
+  EXPECT_NEAR(slow->doppler_only_sigma_mps, 0.05, 0.005);
+}
 
 TEST(DopplerNoise, TooLittleDataIsAnErrorThatSaysSo) {
   std::vector<RadarFrame> frames = Recording(0.1, 4);

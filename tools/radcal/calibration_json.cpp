@@ -243,11 +243,21 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
     initialisation["closed_form_error"] = report.closed_form_error;
   }
   out["initialisation"] = initialisation;
-  json radar_noise = {{"doppler_sigma_mps", report.doppler_sigma_mps},
-                      {"measured", report.doppler_noise.has_value()}};
+  json radar_noise = {
+      {"doppler_sigma_mps", report.doppler_sigma_mps},
+      {"measured", report.doppler_noise.has_value()},
+      {"azimuth_sigma_deg", report.azimuth_sigma_rad * 180.0 / std::numbers::pi},
+      {"elevation_sigma_deg", report.elevation_sigma_rad * 180.0 / std::numbers::pi}};
   if (report.doppler_noise) {
-    radar_noise["frames_used"] = report.doppler_noise->frames_used;
-    radar_noise["residuals_used"] = report.doppler_noise->residuals_used;
+    const radar::DopplerNoiseEstimate& noise = *report.doppler_noise;
+    radar_noise["frames_used"] = noise.frames_used;
+    radar_noise["residuals_used"] = noise.residuals_used;
+    radar_noise["doppler_only_sigma_mps"] = noise.doppler_only_sigma_mps;
+    const auto degrees = [](const std::optional<double>& rad) {
+      return rad ? json(*rad * 180.0 / std::numbers::pi) : json(nullptr);
+    };
+    radar_noise["azimuth_sigma_deg_measured"] = degrees(noise.azimuth_sigma_rad);
+    radar_noise["elevation_sigma_deg_measured"] = degrees(noise.elevation_sigma_rad);
   } else if (!report.doppler_noise_error.empty()) {
     radar_noise["error"] = report.doppler_noise_error;
   }

@@ -594,6 +594,10 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
         model.doppler_mps.push_back(static_cast<double>(p.doppler_mps));
       }
       used = model.size();
+      // The angle noise of the ego-velocity options; a planar frame has no elevation to be wrong.
+      model.CorrectForAngleNoise({0.0, options.ego_velocity.azimuth_sigma_rad,
+                                  estimate.planar ? 0.0 : options.ego_velocity.elevation_sigma_rad},
+                                 estimate.v_r_mps);
       if (used >= 4) cost = DopplerResidual::Create(std::move(model), frame.stamp, span);
     }
     if (cost == nullptr) {

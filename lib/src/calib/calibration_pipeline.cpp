@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
@@ -348,15 +349,32 @@ CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
       report.doppler_noise = *noise;
       report.doppler_sigma_mps = noise->sigma_mps;
       measured.batch.ego_velocity.doppler_sigma_mps = noise->sigma_mps;
-      Report(options, "Doppler noise: " + Fixed(noise->sigma_mps, 3) + " m/s from " +
-                          std::to_string(noise->residuals_used) + " static points of " +
-                          std::to_string(noise->frames_used) + " frames");
+      // The angle noise, where the recording shows it (fast motion across the line of sight);
+      // elsewhere the options' value stands. The batch corrects the Doppler residual for it.
+      radar::EgoVelocityOptions& ego = measured.batch.ego_velocity;
+      if (noise->azimuth_sigma_rad) ego.azimuth_sigma_rad = *noise->azimuth_sigma_rad;
+      if (noise->elevation_sigma_rad) ego.elevation_sigma_rad = *noise->elevation_sigma_rad;
+      const auto angle = [](const char* name, double sigma_rad, bool was_measured) {
+        return std::string(name) + " " + Fixed(sigma_rad * 180.0 / std::numbers::pi, 2) + " deg" +
+               (was_measured ? " measured" : " assumed");
+      };
+      Report(
+          options,
+          "Doppler noise: " + Fixed(noise->sigma_mps, 3) + " m/s from " +
+              std::to_string(noise->residuals_used) + " static points of " +
+              std::to_string(noise->frames_used) + " frames (" +
+              Fixed(noise->doppler_only_sigma_mps, 3) + " m/s without angle noise; " +
+              angle("azimuth", ego.azimuth_sigma_rad, noise->azimuth_sigma_rad.has_value()) + ", " +
+              angle("elevation", ego.elevation_sigma_rad, noise->elevation_sigma_rad.has_value()) +
+              ")");
     } else {
       report.doppler_noise_error = noise.error().message;
       Report(options, "Doppler noise: not measured (" + noise.error().message + "), using " +
                           Fixed(report.doppler_sigma_mps, 3) + " m/s");
     }
   }
+  report.azimuth_sigma_rad = measured.batch.ego_velocity.azimuth_sigma_rad;
+  report.elevation_sigma_rad = measured.batch.ego_velocity.elevation_sigma_rad;
   return CalibrateWithNoise(radar_frames, camera_poses, measured, std::move(report));
 }
 

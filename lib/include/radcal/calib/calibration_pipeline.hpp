@@ -48,8 +48,9 @@ struct CalibrationOptions {
   BatchCalibrationOptions batch;
   /// The closed form's own knobs (tau grid step, robust weights, degeneracy thresholds).
   ClosedFormOptions closed_form;
-  /// Measure the Doppler noise (stage 0) and use it for batch.ego_velocity.doppler_sigma_mps.
-  /// False: use batch.ego_velocity.doppler_sigma_mps as given (a radar whose noise is known).
+  /// Measure the Doppler noise (stage 0) and use it for batch.ego_velocity.doppler_sigma_mps, and
+  /// the angle noise where the recording shows it for batch.ego_velocity.{azimuth,elevation}_sigma.
+  /// False: use batch.ego_velocity's noise as given (a radar whose noise is known).
   /// When the recording cannot tell (too few moving frames), the given value is used and the
   /// report says why.
   bool estimate_doppler_noise = true;
@@ -79,6 +80,10 @@ struct CalibrationReport {
   /// The Doppler sigma every stage used [m/s], and the measurement it came from (empty when it
   /// was given, or when measuring failed: then doppler_noise_error says why).
   double doppler_sigma_mps = 0.0;
+  /// The angle noise the batch corrected the Doppler residual for [rad]: measured in stage 0 where
+  /// the recording shows it (doppler_noise), else batch.ego_velocity's.
+  double azimuth_sigma_rad = 0.0;
+  double elevation_sigma_rad = 0.0;
   std::optional<radar::DopplerNoiseEstimate> doppler_noise;
   std::string doppler_noise_error;
 };

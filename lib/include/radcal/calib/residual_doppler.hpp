@@ -4,7 +4,21 @@
 // so its whitened residual is r_i = (d_i + u_i . v_r(t + tau)) / sigma_d, and the frame costs
 //   C = sum_i rho(r_i^2),   rho(x) = c^2 log(1 + x / c^2)     (Cauchy, c in sigmas),
 // which down-weights detections that the static world does not explain (moving objects, multipath
-// ghosts) per detection, not per frame. The robust loss therefore lives inside the residual: each
+// ghosts) per detection, not per frame.
+//
+// The directions are measured too, and their error biases least squares at speed (errors in
+// variables): an angle error du adds du . v_r to the residual (radar/direction_noise.hpp), so
+// E[e_i(v)^2] holds v^T Sigma_i v besides the error of v, a term that shrinks the fitted velocity
+// along the noisy directions. On a car at 2-8 m/s with 1 deg of elevation noise that made the
+// forward lever arm 1.6 of its stddev off on average. The cost is therefore the corrected least
+// squares one, C - v^T S v + v0^T S v0 with S = sum_i w_i Sigma_i / sigma_d^2 (w_i the robust
+// weight of detection i at the frame's own ego-velocity v0, the offset keeping the cost near its
+// uncorrected value): its expectation is least at the true velocity. Dividing each residual by its
+// spread at v instead (orthogonal distance) also removed the car's bias, but pulled every fit
+// towards larger speeds, since a larger speed widens every spread (handheld scale RMSE 1.25 x its
+// bound against 0.85).
+//
+// The robust loss lives inside the residual: each
 // detection contributes the robustified residual f_i = sign(r_i) sqrt(rho(r_i^2)), f_i^2 =
 // rho(r_i^2).
 //
@@ -21,7 +35,8 @@
 // N-row Gauss-Newton matrix). The reported Jacobian is not the derivative of y and z themselves
 // (Q moves with the parameters); it does not need to be. The spline is evaluated once per frame,
 // and Q is recomputed at every evaluation, from the current residuals, so the compression follows
-// the robust weights.
+// the robust weights. With the angle correction the same holds for the corrected cost: R^T R =
+// M^T M - S, y = R^-T (M^T f - S v), z^2 = the corrected cost - y^T y.
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -35,6 +50,7 @@
 #include "radcal/calib/residual_radar_span.hpp"
 #include "radcal/core/radar_frame.hpp"
 #include "radcal/core/time.hpp"
+#include "radcal/radar/direction_noise.hpp"
 
 namespace radcal::calib {
 
@@ -65,8 +81,49 @@ struct DopplerResidual {
   std::vector<double> doppler_mps;
   double sigma_mps = 0.05;
   double cauchy_sigmas = 2.0;
+  /// The angle-noise correction S and its offset v0^T S v0 (see the header); zero: least squares
+  /// with exact directions. Set by CorrectForAngleNoise.
+  Eigen::Matrix3d angle_correction = Eigen::Matrix3d::Zero();
+  double angle_correction_offset = 0.0;
 
   std::size_t size() const { return directions.size(); }
+
+  /// Corrects for the angle noise of `noise` (its Doppler sigma is not used; sigma_mps whitens) at
+  /// the frame's ego-velocity v0: the directions for their noise's mean
+  /// (radar::MeanCorrectedDirection), the cost for its spread (S, see the header). Nothing changes
+  /// when S would take more than half of the frame's information in some direction: too few
+  /// detections for that much angle noise.
+  void CorrectForAngleNoise(const radar::DetectionNoise& noise, const Eigen::Vector3d& v0) {
+    std::vector<Eigen::Vector3d> corrected(directions.size());
+    Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d correction = Eigen::Matrix3d::Zero();
+    const double inv_var = 1.0 / (sigma_mps * sigma_mps);
+    const double var_az = noise.azimuth_sigma_rad * noise.azimuth_sigma_rad;
+    const double var_el = noise.elevation_sigma_rad * noise.elevation_sigma_rad;
+    for (std::size_t k = 0; k < size(); ++k) {
+      const Eigen::Vector3d& u = corrected[k] = radar::MeanCorrectedDirection(directions[k], noise);
+      const double r = (doppler_mps[k] + u.dot(v0)) / sigma_mps;
+      const double derivative = CauchyRobustDerivative(r, cauchy_sigmas);
+      information += derivative * derivative * inv_var * u * u.transpose();
+      // The angle noise enters the gradient through psi(r) = f f' (the Cauchy influence), so its
+      // expected share is psi'(r) Sigma_i v / sigma^2, psi' = (1 - x) / (1 + x)^2 with
+      // x = r^2 / c^2; beyond the Cauchy scale (psi' < 0) a detection hardly moves the fit and
+      // gets no correction.
+      const double x = r * r / (cauchy_sigmas * cauchy_sigmas);
+      const double w = std::max(0.0, (1.0 - x) / ((1.0 + x) * (1.0 + x))) * inv_var;
+      const radar::DirectionGradients g = radar::DirectionGradientsOf(u);
+      correction += w * (var_az * g.azimuth * g.azimuth.transpose() +
+                         var_el * g.elevation * g.elevation.transpose());
+    }
+    const Eigen::Matrix3d kept = information - 2.0 * correction;
+    const double floor = 1e-12 * std::max(information.norm(), 1e-300);
+    if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(kept).eigenvalues().minCoeff() < -floor) {
+      return;
+    }
+    directions = std::move(corrected);
+    angle_correction = correction;
+    angle_correction_offset = v0.dot(correction * v0);
+  }
 
   /// Raw residuals d_i + u_i . v_r [m/s].
   Eigen::VectorXd RawResiduals(const Eigen::Vector3d& v_r) const {
@@ -102,7 +159,10 @@ struct DopplerResidual {
       Mtf += f * m;
       ftf += f * f;
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(MtM);
+    // The corrected cost, its half gradient and its Gauss-Newton matrix (see the header).
+    const double cost = ftf - v_value.dot(angle_correction * v_value) + angle_correction_offset;
+    const Eigen::Vector3d gradient = Mtf - angle_correction * v_value;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(MtM - angle_correction);
     const double floor = 1e-12 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
     Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
     Eigen::Vector3d y = Eigen::Vector3d::Zero();
@@ -111,14 +171,14 @@ struct DopplerResidual {
       if (!(lambda > floor)) continue;
       const Eigen::Vector3d v = eig.eigenvectors().col(j);
       R.row(j) = std::sqrt(lambda) * v.transpose();
-      y[j] = v.dot(Mtf) / std::sqrt(lambda);
+      y[j] = v.dot(gradient) / std::sqrt(lambda);
     }
     for (int j = 0; j < 3; ++j) {
       T value(y[j]);
       for (int k = 0; k < 3; ++k) value += R(j, k) * (v_r[k] - T(v_value[k]));
       residuals[j] = value;
     }
-    residuals[3] = T(std::sqrt(std::max(ftf - y.squaredNorm(), 0.0)));
+    residuals[3] = T(std::sqrt(std::max(cost - y.squaredNorm(), 0.0)));
     return true;
   }
 

@@ -38,6 +38,18 @@ struct DetectionNoise {
   double elevation_sigma_rad = 0.0;
 };
 
+/// A measured direction corrected for the mean of its noise. On the sphere the noise does not
+/// average out: E[u_measured] = u + (sigma_az^2 d2u/daz2 + sigma_el^2 d2u/del2) / 2 to second
+/// order, with d2u/daz2 = -(ux, uy, 0) and d2u/del2 = -u, a shrinking that a fit takes for a
+/// faster velocity (6 m/s with 2 deg of elevation noise: 6 mm/s). This undoes it to that order.
+inline Eigen::Vector3d MeanCorrectedDirection(const Eigen::Vector3d& u_measured,
+                                              const DetectionNoise& noise) {
+  const double var_az = noise.azimuth_sigma_rad * noise.azimuth_sigma_rad;
+  const double var_el = noise.elevation_sigma_rad * noise.elevation_sigma_rad;
+  return u_measured + 0.5 * (var_az * Eigen::Vector3d(u_measured.x(), u_measured.y(), 0.0) +
+                             var_el * u_measured);
+}
+
 /// s^2(u, v_r) of the header [m^2/s^2].
 inline double DopplerResidualVariance(const Eigen::Vector3d& u, const Eigen::Vector3d& v_r,
                                       const DetectionNoise& noise) {

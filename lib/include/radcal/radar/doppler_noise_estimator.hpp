@@ -17,9 +17,17 @@
 // The result also holds the angle noise's part of the spread (sqrt(v^T Sigma_u v) at a typical
 // speed); it is not subtracted, so a fast recording reports a little more than the Doppler noise
 // alone, which errs on the safe side (a slightly wider band).
+//
+// The angle noise itself is measured from how the spread grows with speed across the line of
+// sight (direction_noise.hpp): the squared residuals of the last fits are regressed on
+// [1, (v . du/daz)^2, (v . du/del)^2] (weighted least squares, coefficients >= 0, corrected for the
+// band's cut), giving sigma_d^2, sigma_az^2 and sigma_el^2. Only a recording that moves fast
+// across enough lines of sight tells them (a car does, walking pace hardly): an angle whose
+// variance has a standard error above kMaxAngleVarianceError is reported as not measured.
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -41,9 +49,17 @@ struct DopplerNoiseOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// The largest standard error of a measured angle variance [rad^2]: (0.01 rad)^2.
+inline constexpr double kMaxAngleVarianceError = 1e-4;
+
 struct DopplerNoiseEstimate {
   /// Robust spread of the static points' Doppler residuals [m/s].
   double sigma_mps = 0.0;
+  /// The regression of the header: the Doppler noise without the angle noise's part [m/s], and
+  /// the angle noise [rad] where measured (nullopt: the recording does not tell it).
+  double doppler_only_sigma_mps = 0.0;
+  std::optional<double> azimuth_sigma_rad;
+  std::optional<double> elevation_sigma_rad;
   std::size_t frames_used = 0;
   std::size_t residuals_used = 0;
   int iterations = 0;
