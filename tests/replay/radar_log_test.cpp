@@ -9,13 +9,17 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
+#include "radcal/radar/doppler_noise_estimator.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
 namespace radcal::replay {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr double kDegree = std::numbers::pi / 180.0;
 
 const fs::path kData = RADCAL_SHARED_DATA_DIR;
 const fs::path kOobCapture = kData / "ti-uart/xwr68xx_sdk3.3_oob_stream.dat";
@@ -113,6 +117,22 @@ TEST(RadarLog, EgoVelocityOnTheRealBagIsCompleteAndContinuous) {
   }
   EXPECT_GT(moving, 150u);
   EXPECT_LT(largest_step_mps, 0.5);
+}
+
+// The same rig's noise, measured (doppler_noise_estimator.hpp): the handheld sweeps show the
+// azimuth noise, which must come out in the range a TI sensor's angle estimate can have (a few
+// tenths of a degree to a few degrees; outside it the regression, not the radar, is wrong), and
+// the Doppler noise without it no larger than with it. Measured: 0.042 m/s, 0.040 m/s without
+// an azimuth noise of 0.91 deg; the elevation noise does not show.
+TEST(RadarLog, RealBagShowsItsAzimuthNoise) {
+  const RadarLog log = ReadOrDie(kBag);
+  const Result<radar::DopplerNoiseEstimate> noise = radar::EstimateDopplerNoise(log.frames, {});
+  ASSERT_TRUE(noise.ok()) << noise.error().ToString();
+  ASSERT_TRUE(noise->azimuth_sigma_rad.has_value());
+  EXPECT_GE(*noise->azimuth_sigma_rad, 0.3 * kDegree);
+  EXPECT_LE(*noise->azimuth_sigma_rad, 3.0 * kDegree);
+  EXPECT_LE(noise->doppler_only_sigma_mps, noise->sigma_mps);
+  EXPECT_GT(noise->doppler_only_sigma_mps, 0.5 * noise->sigma_mps);
 }
 
 TEST(RadarLog, MissingAndUnknownFilesGiveClearErrors) {
