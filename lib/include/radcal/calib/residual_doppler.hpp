@@ -98,8 +98,6 @@ struct DopplerResidual {
     Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
     Eigen::Matrix3d correction = Eigen::Matrix3d::Zero();
     const double inv_var = 1.0 / (sigma_mps * sigma_mps);
-    const double var_az = noise.azimuth_sigma_rad * noise.azimuth_sigma_rad;
-    const double var_el = noise.elevation_sigma_rad * noise.elevation_sigma_rad;
     for (std::size_t k = 0; k < size(); ++k) {
       const Eigen::Vector3d& u = corrected[k] = radar::MeanCorrectedDirection(directions[k], noise);
       const double r = (doppler_mps[k] + u.dot(v0)) / sigma_mps;
@@ -111,9 +109,7 @@ struct DopplerResidual {
       // gets no correction.
       const double x = r * r / (cauchy_sigmas * cauchy_sigmas);
       const double w = std::max(0.0, (1.0 - x) / ((1.0 + x) * (1.0 + x))) * inv_var;
-      const radar::DirectionGradients g = radar::DirectionGradientsOf(u);
-      correction += w * (var_az * g.azimuth * g.azimuth.transpose() +
-                         var_el * g.elevation * g.elevation.transpose());
+      correction += w * radar::DirectionCovariance(u, noise);
     }
     const Eigen::Matrix3d kept = information - 2.0 * correction;
     const double floor = 1e-12 * std::max(information.norm(), 1e-300);

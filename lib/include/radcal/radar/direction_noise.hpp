@@ -50,13 +50,20 @@ inline Eigen::Vector3d MeanCorrectedDirection(const Eigen::Vector3d& u_measured,
                              var_el * u_measured);
 }
 
-/// s^2(u, v_r) of the header [m^2/s^2].
+/// The covariance of the measured direction u that its angle noise causes (to first order):
+/// Sigma_u = sigma_az^2 du/daz du/daz^T + sigma_el^2 du/del du/del^T.
+inline Eigen::Matrix3d DirectionCovariance(const Eigen::Vector3d& u, const DetectionNoise& noise) {
+  const DirectionGradients g = DirectionGradientsOf(u);
+  return noise.azimuth_sigma_rad * noise.azimuth_sigma_rad * g.azimuth * g.azimuth.transpose() +
+         noise.elevation_sigma_rad * noise.elevation_sigma_rad * g.elevation *
+             g.elevation.transpose();
+}
+
+/// s^2(u, v_r) of the header, sigma_d^2 + v_r^T Sigma_u v_r [m^2/s^2].
 inline double DopplerResidualVariance(const Eigen::Vector3d& u, const Eigen::Vector3d& v_r,
                                       const DetectionNoise& noise) {
-  const DirectionGradients g = DirectionGradientsOf(u);
-  const double a = noise.azimuth_sigma_rad * g.azimuth.dot(v_r);
-  const double e = noise.elevation_sigma_rad * g.elevation.dot(v_r);
-  return noise.doppler_sigma_mps * noise.doppler_sigma_mps + a * a + e * e;
+  return noise.doppler_sigma_mps * noise.doppler_sigma_mps +
+         v_r.dot(DirectionCovariance(u, noise) * v_r);
 }
 
 }  // namespace radcal::radar
