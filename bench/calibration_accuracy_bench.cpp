@@ -39,6 +39,7 @@
 #include "radcal/calib/calibration_pipeline.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
+#include "radcal/sim/radar_simulator.hpp"
 #include "radcal/sim/random.hpp"
 #include "radcal/sim/scenario.hpp"
 
@@ -70,6 +71,9 @@ struct Settings {
   // The thesis simulates Gaussian ego-velocity noise only; --outliers adds moving objects and
   // multipath ghosts to every frame (the simulator's default is 0.1).
   double outlier_fraction = 0.0;
+  // The share of those outliers that are multipath ghosts, the rest moving objects (--multipath-share;
+  // the simulator's default), to tell their effects apart.
+  double multipath_share = radcal::sim::RadarSimulatorOptions{}.multipath_share;
 };
 
 radcal::sim::ScenarioOptions ScenarioFor(TrajectoryProfile profile, std::uint64_t seed,
@@ -80,6 +84,7 @@ radcal::sim::ScenarioOptions ScenarioFor(TrajectoryProfile profile, std::uint64_
   options.metric = false;
   options.radar.doppler_sigma_mps = doppler_sigma;
   options.radar.outlier_fraction = settings.outlier_fraction;
+  options.radar.multipath_share = settings.multipath_share;
   if (profile != TrajectoryProfile::kVehicle) {
     options.camera.source = radcal::sim::CameraPoseSource::kCheckerboardPnp;
     options.camera.board.corner_sigma_px = corner_sigma;
@@ -426,6 +431,8 @@ bool Parse(int argc, char** argv, Settings* settings) {
       settings->threads = std::max(1, std::atoi(value.c_str()));
     } else if (key == "--outliers") {
       settings->outlier_fraction = std::atof(value.c_str());
+    } else if (key == "--multipath-share") {
+      settings->multipath_share = std::atof(value.c_str());
     } else if (key == "--vehicle-trials") {
       settings->vehicle_trials = std::atoi(value.c_str());
     } else if (key == "--profiles") {
@@ -473,7 +480,7 @@ int main(int argc, char** argv) {
         "usage: %s [--trials N] [--duration S] [--knot-spacing S] [--threads N]\n"
         "          [--profiles handheld,agile] [--residuals doppler,ego_velocity]\n"
         "          [--radar-sigmas 0.05,0.2] [--corner-sigmas 0.1,0.4] [--vehicle-trials N]\n"
-        "          [--outliers FRACTION]\n",
+        "          [--outliers FRACTION] [--multipath-share SHARE]\n",
         argv[0]);
     return 2;
   }

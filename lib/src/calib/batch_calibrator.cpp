@@ -195,7 +195,9 @@ bool MarginalInformation(ceres::Problem& problem, const std::vector<double*>& kn
   }
   Eigen::SparseMatrix<double> J(crs.num_rows, crs.num_cols);
   J.setFromTriplets(triplets.begin(), triplets.end());
-  const Eigen::SparseMatrix<double> H = (J.transpose() * J).pruned();
+  // Not .pruned(): that switches Eigen to its pruning product, which took 0.3 s of a 60 s window's
+  // 1 s; the explicit zeros the conservative product keeps cost the factorisation nothing.
+  const Eigen::SparseMatrix<double> H = J.transpose() * J;
   const Eigen::SparseMatrix<double> H_kk = H.topLeftCorner(knot_size, knot_size);
   const Eigen::MatrixXd H_kc = Eigen::MatrixXd(H.topRightCorner(knot_size, calib_size));
   const Eigen::MatrixXd H_cc = Eigen::MatrixXd(H.bottomRightCorner(calib_size, calib_size));
@@ -763,6 +765,8 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     result.parameter_names.push_back(std::move(name));
   }
 
+  // The covariance's time includes the marginal information, most of its cost.
+  const Clock::time_point t_covariance = Clock::now();
   Eigen::MatrixXd information;
   if (!MarginalInformation(problem, knot_blocks, calib_blocks, &information)) {
     result.solver.total_time_s = SecondsSince(t_start);
@@ -779,7 +783,6 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   // (J^T J)^-1), so it costs one small dense inverse instead of a second factorisation of the
   // whole problem as ceres::Covariance would do. Rank is judged as ceres::Covariance does by
   // default: reciprocal condition number above 1e-14.
-  const Clock::time_point t_covariance = Clock::now();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(information);
   const double largest = eigen.eigenvalues().maxCoeff();
   if (eigen.info() == Eigen::Success && largest > 0.0 &&
