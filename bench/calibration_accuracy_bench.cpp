@@ -4,6 +4,7 @@
 //                                     [--profiles handheld,agile] [--residuals
 //                                     doppler,ego_velocity]
 //                                     [--threads N] [--vehicle-trials N]
+//                                     [--outliers FRACTION] [--multipath-share SHARE]
 //
 // Cells: trajectory (handheld = high linear / low rotational velocity, agile = the reverse) x
 // radar ego-velocity noise sigma_r (0.05, 0.2 m/s) x checkerboard corner noise sigma_c (0.1, 0.4
@@ -12,12 +13,14 @@
 // one detection: for each trajectory the bench first measures the ego-velocity error per axis that
 // a Doppler sigma gives and picks the Doppler sigma that yields sigma_r (the tightly coupled
 // residual then sees exactly that per-detection noise). Every trial runs the full pipeline with
-// no initial guess (closed form, then batch), and separately evaluates the information at the true
-// parameters (zero solver iterations from the truth) for the Cramer-Rao bound.
+// no initial guess (closed form, batch, static-scene refit), and separately evaluates the
+// information at the true parameters (zero solver iterations from the truth) for the Cramer-Rao
+// bound.
 //
 // Reported per cell and residual: median and 95th percentile of the rotation (deg), translation
 // (cm), time offset (ms) and scale (%) errors; per parameter the RMSE and the root mean CRB and
-// their ratio; the mean NEES (dimension 8) of the reported covariance; trials that did not end ok.
+// their ratio; the mean NEES (dimension 8) of the reported covariance; trials that did not end ok;
+// the median wall time of the whole pipeline.
 // Under each cell, the same medians and 95th percentiles for errors drawn from each trial's
 // Cramer-Rao covariance: what an efficient unbiased estimator would reach, so a target below that
 // row is out of reach of any estimator on that trajectory and window.
@@ -71,8 +74,8 @@ struct Settings {
   // The thesis simulates Gaussian ego-velocity noise only; --outliers adds moving objects and
   // multipath ghosts to every frame (the simulator's default is 0.1).
   double outlier_fraction = 0.0;
-  // The share of those outliers that are multipath ghosts, the rest moving objects (--multipath-share;
-  // the simulator's default), to tell their effects apart.
+  // The share of those outliers that are multipath ghosts, the rest moving objects
+  // (--multipath-share; the simulator's default), to tell their effects apart.
   double multipath_share = radcal::sim::RadarSimulatorOptions{}.multipath_share;
 };
 
@@ -185,7 +188,7 @@ struct Trial {
   Eigen::VectorXd error = Eigen::VectorXd::Zero(kDim);      // scale error relative (fraction)
   Eigen::MatrixXd crb = Eigen::MatrixXd::Zero(kDim, kDim);  // scale row/column relative
   double nees = 0.0;
-  double solve_time_s = 0.0;
+  double pipeline_time_s = 0.0;  // every stage, wall
 };
 
 Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual,
@@ -198,7 +201,7 @@ Trial RunTrial(const radcal::sim::Scenario& scenario, RadarResidualKind residual
       radcal::calib::Calibrate(scenario.radar_frames, scenario.camera_poses, options);
   Trial trial;
   const CalibrationResult& r = report.result;
-  trial.solve_time_s = r.solver.total_time_s;
+  trial.pipeline_time_s = report.total_time_s;
   if (r.status != CalibrationStatus::kOk || !r.has_covariance) return trial;
   trial.ok = true;
   const Eigen::VectorXd e = ErrorOf(r.parameters, truth);
@@ -293,7 +296,7 @@ void RunCell(TrajectoryProfile profile, double radar_sigma, double doppler_sigma
     Eigen::VectorXd sq = Eigen::VectorXd::Zero(kDim), crb = Eigen::VectorXd::Zero(kDim);
     int ok = 0;
     for (const Trial& t : trials[k]) {
-      time.push_back(t.solve_time_s);
+      time.push_back(t.pipeline_time_s);
       if (!t.ok) continue;
       ++ok;
       errors.Add(t.error);
@@ -492,7 +495,7 @@ int main(int argc, char** argv) {
   std::printf(
       "| trajectory | sigma_r m/s (Doppler m/s) | sigma_c px | residual | rot deg med / p95 | "
       "trans cm med / p95 | tau ms med / p95 | scale %% med / p95 | mean NEES (8) | not ok | "
-      "median solve s |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "median pipeline s |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (TrajectoryProfile profile : settings.profiles) {
     for (double radar_sigma : settings.radar_sigmas) {
       const double doppler_sigma = DopplerSigmaFor(profile, radar_sigma, settings);

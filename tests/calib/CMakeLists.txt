@@ -7,6 +7,7 @@ radcal_add_test(radcal_calib_init_test
 radcal_add_test(radcal_calib_batch_test
   SOURCES batch_calibrator_test.cpp doppler_angle_correction_test.cpp
           held_direction_manifold_test.cpp identifiability_test.cpp residual_radar_span_test.cpp
+          static_scene_check_test.cpp
   LIBS radcal_calib radcal_radar radcal_sim)
 # tests of the whole offline pipeline (no initial guess).
 radcal_add_test(radcal_calib_pipeline_test SOURCES calibration_pipeline_test.cpp

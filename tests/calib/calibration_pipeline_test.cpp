@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -43,10 +45,14 @@ TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
   ExpectAccurate(report.result, Truth(scenario), "");
-  ASSERT_GE(progress.size(), 4u);
+  ASSERT_GE(progress.size(), 6u);
   EXPECT_NE(progress[0].find("Doppler noise"), std::string::npos);
   EXPECT_NE(progress[1].find("closed form"), std::string::npos);
-  EXPECT_NE(progress.back().find("batch: ok"), std::string::npos);
+  // Stage 4: the simulator's 10 % outliers are found and the batch solved without them.
+  EXPECT_NE(progress[progress.size() - 2].find("static scene: "), std::string::npos);
+  EXPECT_NE(progress.back().find("batch on the static scene: ok"), std::string::npos);
+  EXPECT_GT(report.result.counts.detections_off_static_scene, 0u);
+  EXPECT_NE(report.static_scene_message.find("removed"), std::string::npos);
 }
 
 // A radar three times noisier than the options assume (0.16 against 0.05 m/s): the pipeline
@@ -117,6 +123,33 @@ TEST(CalibrationPipelineTest, TwentyPercentOutliersDoNotBiasTheResult) {
   const CalibrationReport report =
       Calibrate(scenario.radar_frames, scenario.camera_poses, Options(false));
   ExpectAccurate(report.result, Truth(scenario), "");
+}
+
+// Multipath ghosts alone, 20 % of every frame: a ghost looks like a static point seen from a radar
+// at about half the speed, and those within the noise pass every robust loss, so without the
+// static-scene check the scale is pulled low by several of its standard deviations (seeds 31-34,
+// 30 s: scale error / stddev -3.1, -7.0, -6.4, -4.1 without it; 0.6, -1.6, 0.4, -1.4 with it).
+// With it, the mean of the four errors in units of their stddev stays within 1.5, three standard
+// deviations of that mean.
+TEST(CalibrationPipelineTest, MultipathGhostsDoNotBiasTheScale) {
+  double sum_z = 0.0;
+  for (std::uint64_t seed = 31; seed <= 34; ++seed) {
+    sim::ScenarioOptions scenario_options =
+        MakeScenarioOptions(TrajectoryProfile::kHandheld, seed, false);
+    scenario_options.radar.outlier_fraction = 0.2;
+    scenario_options.radar.multipath_share = 1.0;
+    const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
+    const CalibrationReport report =
+        Calibrate(scenario.radar_frames, scenario.camera_poses, Options(false));
+    ASSERT_EQ(report.result.status, CalibrationStatus::kOk) << report.result.message;
+    ASSERT_TRUE(report.result.has_covariance);
+    const double z =
+        (report.result.parameters.scale - scenario.truth.scale) / report.result.stddev[7];
+    std::printf("seed %d: scale error %.2f stddev; %s\n", static_cast<int>(seed), z,
+                report.static_scene_message.c_str());
+    sum_z += z;
+  }
+  EXPECT_LE(std::abs(sum_z / 4.0), 1.5);
 }
 
 // Planar driving leaves the radar height (and more) unobservable: without a prior the answer is

@@ -126,6 +126,13 @@ TEST_F(CalibrateCommand, RecoversTheSimulatedTruthAndWritesTheDocumentedFields) 
   EXPECT_GT(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.95 * 0.05);
   EXPECT_LT(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.06);
   EXPECT_GT(result["radar_noise"]["residuals_used"].get<int>(), 1000);
+  // The simulator's outliers: found by the static-scene check and counted among the rejected.
+  EXPECT_TRUE(result["static_scene"]["enabled"].get<bool>());
+  EXPECT_NE(result["static_scene"]["message"].get<std::string>().find("removed"),
+            std::string::npos);
+  EXPECT_GT(result["counts"]["detections_off_static_scene"].get<int>(), 100);
+  EXPECT_GE(result["counts"]["detections_rejected"].get<int>(),
+            result["counts"]["detections_off_static_scene"].get<int>());
 }
 
 // The CAN-FD log holds the same frames as the CSV (the simulator quantises both alike), so the
@@ -164,6 +171,17 @@ TEST_F(CalibrateCommand, FromToWindowAndEgoVelocityResidual) {
   EXPECT_LE(result["counts"]["camera_poses_used"].get<int>(), 452);
   EXPECT_FALSE(result["radar_noise"]["measured"].get<bool>());
   EXPECT_DOUBLE_EQ(result["radar_noise"]["doppler_sigma_mps"].get<double>(), 0.06);
+}
+
+TEST_F(CalibrateCommand, TheStaticSceneCheckCanBeSwitchedOff) {
+  const fs::path out = Path("no_check.json");
+  ASSERT_EQ(
+      RunRadcal("calibrate --quiet --no-static-scene-check " + Inputs() + " --out " + out.string()),
+      0);
+  const json result = ReadJson(out);
+  EXPECT_FALSE(result["static_scene"]["enabled"].get<bool>());
+  EXPECT_EQ(result["static_scene"]["message"], "");
+  EXPECT_EQ(result["counts"]["detections_off_static_scene"], 0);
 }
 
 TEST_F(CalibrateCommand, TooShortAWindowFailsWithExitCode4AndNoNumbers) {

@@ -174,6 +174,9 @@ int RunCalibrate(const Arguments& args) {
       {"--reference", "FILE", "print the difference to this extrinsic (T_cam_radar JSON)"},
       {"--from", "S", "use data from S seconds after the first camera pose (default 0)"},
       {"--to", "S", "use data up to S seconds after the first camera pose (default: all)"},
+      {"--no-static-scene-check", "",
+       "keep the detections that are no static world point seen again (by default they are "
+       "dropped and the batch solved again: multipath ghosts bias the scale)"},
       {"--quiet", "", "no progress lines on stderr"},
   };
   AppendRadarLogOptionSpecs("--radar-format", "--radar-topic", &specs);
@@ -228,6 +231,7 @@ int RunCalibrate(const Arguments& args) {
                                                         : calib::RadarResidualKind::kEgoVelocity;
   options.estimate_doppler_noise = !command_line.Has("--doppler-sigma");
   options.batch.ego_velocity.doppler_sigma_mps = *doppler_sigma;
+  options.static_scene.enabled = !command_line.Has("--no-static-scene-check");
   const Progress progress(!command_line.Has("--quiet"));
   options.progress = progress;
 
@@ -329,6 +333,9 @@ int RunCalibrate(const Arguments& args) {
       "camera poses %zu used / %zu rejected\n",
       r.counts.radar_frames_used, r.counts.radar_frames_rejected, r.counts.detections_used,
       r.counts.detections_rejected, r.counts.camera_poses_used, r.counts.camera_poses_rejected);
+  if (!report.static_scene_message.empty()) {
+    std::printf("static scene: %s\n", report.static_scene_message.c_str());
+  }
   std::printf("radar Doppler noise: %.3f m/s (%s)\n", report.doppler_sigma_mps,
               report.doppler_noise             ? "measured"
               : options.estimate_doppler_noise ? "given: could not be measured"

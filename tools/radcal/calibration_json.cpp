@@ -228,6 +228,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
                    {"radar_frames_in_camera_gaps", r.counts.radar_frames_in_camera_gaps},
                    {"detections_used", r.counts.detections_used},
                    {"detections_rejected", r.counts.detections_rejected},
+                   {"detections_off_static_scene", r.counts.detections_off_static_scene},
                    {"camera_poses_used", r.counts.camera_poses_used},
                    {"camera_poses_rejected", r.counts.camera_poses_rejected}};
   out["solver"] = {{"termination", r.solver.termination},
@@ -262,6 +263,8 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
     radar_noise["error"] = report.doppler_noise_error;
   }
   out["radar_noise"] = radar_noise;
+  out["static_scene"] = {{"enabled", options.static_scene.enabled},
+                         {"message", report.static_scene_message}};
   out["settings"] = {{"radar_residual", calib::ToString(options.batch.radar_residual)},
                      {"knot_spacing_s", ToSeconds(options.batch.knot_spacing)},
                      {"time_offset_window_s", options.batch.time_offset_window_s},

@@ -19,3 +19,5 @@ target_link_libraries(radcal_calib PUBLIC radcal_radar)
 target_sources(radcal_calib PRIVATE calibration_pipeline.cpp)
 # Scale segments: the camera poses split by StampedPose::segment.
 target_sources(radcal_calib PRIVATE camera_segment.cpp)
+# Which detections are a static world point seen again (multipath ghosts are not).
+target_sources(radcal_calib PRIVATE static_scene_check.cpp)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,6 +17,7 @@
 #include "radcal/calib/camera_velocity.hpp"
 #include "radcal/calib/closed_form_calibration.hpp"
 #include "radcal/calib/motion_excitation.hpp"
+#include "radcal/calib/static_scene_check.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
 namespace radcal::calib {
@@ -135,7 +137,32 @@ std::string Fixed(double value, int decimals) {
   return buffer;
 }
 
-// Stages 1-3 (see the header), with options whose Doppler sigma is final.
+// Stage 4: the detections that are no static world point seen again from stage 3's trajectory
+// (multipath ghosts above all, static_scene_check.hpp) are removed and the batch solved again from
+// stage 3's answer. A refit that fails keeps stage 3's answer, and the message says so.
+void RefitOnTheStaticScene(const std::vector<RadarFrame>& radar_frames,
+                           const std::vector<StampedPose>& camera_poses,
+                           const CalibrationOptions& options, CalibrationReport* report) {
+  StaticSceneResult scene = CheckStaticScene(radar_frames, camera_poses, report->result.parameters,
+                                             report->azimuth_sigma_rad, report->elevation_sigma_rad,
+                                             options.static_scene);
+  report->static_scene_message = scene.message;
+  Report(options, "static scene: " + scene.message);
+  if (!scene.applied || scene.detections_unsupported == 0) return;
+  CalibrationResult refit =
+      CalibrateBatch(scene.frames, camera_poses, report->result.parameters, options.batch);
+  Report(options, std::string("batch on the static scene: ") + ToString(refit.status) + " after " +
+                      Fixed(refit.solver.total_time_s, 2) + " s");
+  if (refit.status == CalibrationStatus::kFailed) {
+    report->static_scene_message += "; the refit failed (" + refit.message + "), stage 3 kept";
+    return;
+  }
+  refit.counts.detections_off_static_scene = scene.detections_unsupported;
+  refit.counts.detections_rejected += scene.detections_unsupported;
+  report->result = std::move(refit);
+}
+
+// Stages 1-4 (see the header), with options whose Doppler sigma is final.
 CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames,
                                      const std::vector<StampedPose>& camera_poses,
                                      const CalibrationOptions& options, CalibrationReport report) {
@@ -293,7 +320,9 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
       CalibrateBatch(radar_frames, camera_poses, report.initial_guess, batch_options.batch);
   Report(options, std::string("batch: ") + ToString(report.result.status) + " after " +
                       Fixed(report.result.solver.total_time_s, 2) + " s");
-
+  if (report.result.ok() && options.static_scene.enabled) {
+    RefitOnTheStaticScene(radar_frames, camera_poses, batch_options, &report);
+  }
   return report;
 }
 
@@ -305,6 +334,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   synced.metric = batch.metric;
   synced.time_offset_window = DurationFromSeconds(batch.time_offset_window_s);
   if (!synced.IsValid(error)) return false;
+  if (!static_scene.IsValid(error)) return false;
   if (initial_guess.has_value()) {
     const CalibrationParameters& g = *initial_guess;
     if (!g.T_cr.R.allFinite() || !g.T_cr.t.allFinite() || !std::isfinite(g.time_offset_s) ||
@@ -333,6 +363,7 @@ const char* ToString(InitialGuessSource source) {
 CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
                             const std::vector<StampedPose>& camera_poses,
                             const CalibrationOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
   CalibrationReport report;
   report.result.counts.radar_frames_total = radar_frames.size();
   if (std::string why; !options.IsValid(&why)) {
@@ -375,7 +406,10 @@ CalibrationReport Calibrate(const std::vector<RadarFrame>& radar_frames,
   }
   report.azimuth_sigma_rad = measured.batch.ego_velocity.azimuth_sigma_rad;
   report.elevation_sigma_rad = measured.batch.ego_velocity.elevation_sigma_rad;
-  return CalibrateWithNoise(radar_frames, camera_poses, measured, std::move(report));
+  report = CalibrateWithNoise(radar_frames, camera_poses, measured, std::move(report));
+  report.total_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
 }
 
 }  // namespace radcal::calib

@@ -10,7 +10,10 @@
 //   1. per-frame radar ego-velocity (RANSAC on Doppler) and a smoothing spline of the camera poses;
 //   2. the closed form of METHOD.md: linear in A = R_cr / s and b = t_cr / s on a grid of tau, A
 //      projected onto (1/s) SO(3), then refined (SolveClosedForm);
-//   3. the batch problem from that start, with the tightly coupled residual by default.
+//   3. the batch problem from that start, with the tightly coupled residual by default;
+//   4. when stage 3 is ok: the detections that are no static world point seen again from its
+//      trajectory (multipath ghosts, moving objects; static_scene_check.hpp) are dropped, and the
+//      batch solved again from stage 3's answer.
 // Camera poses in several scale segments (monocular odometry after tracking losses): the closed
 // form runs on the longest segment and gives R_cr, t_cr, tau and that segment's scale; each other
 // segment's scale starts from a 1-D weighted least-squares fit of its camera velocity to the radar
@@ -36,6 +39,7 @@
 #include "radcal/calib/calibration_result.hpp"
 #include "radcal/calib/closed_form_options.hpp"
 #include "radcal/calib/closed_form_result.hpp"
+#include "radcal/calib/static_scene_check.hpp"
 #include "radcal/core/radar_frame.hpp"
 #include "radcal/core/stamped_pose.hpp"
 #include "radcal/radar/doppler_noise_estimator.hpp"
@@ -55,6 +59,9 @@ struct CalibrationOptions {
   /// report says why.
   bool estimate_doppler_noise = true;
   radar::DopplerNoiseOptions doppler_noise;
+  /// Stage 4 (an ok stage 3 only): drop the detections that are no static world point seen again
+  /// and solve again; `static_scene.enabled = false` ends the pipeline at stage 3.
+  StaticSceneOptions static_scene;
   /// Optional start for the batch problem instead of the closed form.
   std::optional<CalibrationParameters> initial_guess;
   /// Called with a one-line message at each stage (for progress on a terminal); may be empty.
@@ -86,6 +93,11 @@ struct CalibrationReport {
   double elevation_sigma_rad = 0.0;
   std::optional<radar::DopplerNoiseEstimate> doppler_noise;
   std::string doppler_noise_error;
+  /// Stage 4: what the static-scene check removed, or why it removed nothing; empty when it did
+  /// not run (stage 3 not ok, or disabled).
+  std::string static_scene_message;
+  /// Wall time of every stage together [s] (result.solver has the last batch's alone).
+  double total_time_s = 0.0;
 };
 
 /// Never throws and never returns a number on bad input: malformed or too-short data give

@@ -60,6 +60,9 @@ struct DataCounts {
   /// frame's ego-velocity fit and gated points).
   std::size_t detections_used = 0;
   std::size_t detections_rejected = 0;
+  /// Of the rejected: detections the pipeline's static-scene check found no world point for
+  /// (static_scene_check.hpp); 0 from CalibrateBatch alone.
+  std::size_t detections_off_static_scene = 0;
   std::size_t camera_poses_used = 0;
   /// Outside the spline's domain, or in a dropped segment.
   std::size_t camera_poses_rejected = 0;
