@@ -645,7 +645,11 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.num_threads = options.num_threads;
-  solver_options.function_tolerance = 1e-9;
+  // A relative cost decrease below 1e-7 ends the solve. The cost of a window is about half its
+  // number of whitened residuals (~5e4 for 60 s), so what is left to gain is below ~0.005: a step
+  // of at most ~0.1 standard deviation in any parameter. 1e-9 took two more iterations (0.2 s of
+  // a 60 s window) that moved the answer by 2 % of its stddev.
+  solver_options.function_tolerance = 1e-7;
   solver_options.parameter_tolerance = 1e-10;
   solver_options.logging_type = ceres::SILENT;
   // The bounds on tau and s are enforced by projection; the projected line search that Ceres
