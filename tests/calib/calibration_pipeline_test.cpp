@@ -31,16 +31,26 @@ CalibrationOptions Options(bool metric) {
   return options;
 }
 
+/// The pipeline's report on `scenario` with unknown scale, and its progress lines.
+struct RunWithProgress {
+  CalibrationReport report;
+  std::vector<std::string> progress;
+};
+
+RunWithProgress CalibrateWithProgress(const sim::Scenario& scenario) {
+  RunWithProgress run;
+  CalibrationOptions options = Options(false);
+  options.progress = [&run](std::string_view line) { run.progress.emplace_back(line); };
+  run.report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  return run;
+}
+
 TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
   sim::ScenarioOptions scenario_options =
       MakeScenarioOptions(TrajectoryProfile::kHandheld, 21, false);
   scenario_options.mounting.kind = MountingKind::kBackward;
   const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
-  std::vector<std::string> progress;
-  CalibrationOptions options = Options(false);
-  options.progress = [&progress](std::string_view line) { progress.emplace_back(line); };
-
-  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  const auto [report, progress] = CalibrateWithProgress(scenario);
 
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);
@@ -89,11 +99,7 @@ TEST(CalibrationPipelineTest, NoisyClosedFormOnExcitingMotionLetsTheBatchDecide)
   scenario_options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
   scenario_options.camera.board.corner_sigma_px = 0.4;
   const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
-  std::vector<std::string> progress;
-  CalibrationOptions options = Options(false);
-  options.progress = [&progress](std::string_view line) { progress.emplace_back(line); };
-
-  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  const auto [report, progress] = CalibrateWithProgress(scenario);
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
   EXPECT_EQ(report.closed_form->status, ClosedFormStatus::kDegenerate);
   EXPECT_EQ(report.initial_guess_source, InitialGuessSource::kClosedForm);

@@ -1,47 +1,32 @@
 // The Doppler residual's correction for angle noise (residual_doppler.hpp): the compressed block
 // still has the corrected cost, gradient and Gauss-Newton matrix, and on a fast frame whose
 // detections' angles are noisy the corrected fit is unbiased where least squares is not.
-#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <Eigen/Dense>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "doppler_block.hpp"
 #include "radcal/calib/residual_doppler.hpp"
 #include "radcal/radar/direction_noise.hpp"
 
 namespace radcal::calib {
 namespace {
 
-using Jet = ceres::Jet<double, 3>;
+using testing::DopplerBlock;
 
-struct Block {
-  Eigen::Vector4d y;
-  Eigen::Matrix<double, 4, 3> J;
-};
-
-// The block at radar velocity v, fed through the identity extrinsic with s = 1 and omega = 0.
-Block Evaluate(const DopplerResidual& model, const Eigen::Vector3d& v) {
-  const std::array<Jet, 4> q = {Jet(0.0), Jet(0.0), Jet(0.0), Jet(1.0)};
-  const std::array<Jet, 3> t = {Jet(0.0), Jet(0.0), Jet(0.0)};
-  const Jet s(1.0);
-  CameraMotion<Jet> motion;
-  for (int k = 0; k < 3; ++k) motion.v_c[k] = Jet(v[k], k);
-  std::array<Jet, 4> residuals;
-  EXPECT_TRUE(model(q.data(), t.data(), &s, motion, residuals.data()));
-  Block block;
-  for (int i = 0; i < 4; ++i) {
-    block.y[i] = residuals[static_cast<std::size_t>(i)].a;
-    block.J.row(i) = residuals[static_cast<std::size_t>(i)].v.transpose();
-  }
-  return block;
+// The block at v; a refusal fails the test.
+DopplerBlock Evaluate(const DopplerResidual& model, const Eigen::Vector3d& v) {
+  const std::optional<DopplerBlock> block = testing::EvaluateDopplerBlock(model, v);
+  EXPECT_TRUE(block.has_value());
+  return block.value_or(DopplerBlock{Eigen::Vector4d::Zero(), Eigen::Matrix<double, 4, 3>::Zero()});
 }
 
 std::string Format(const Eigen::Vector3d& v) {
@@ -79,7 +64,7 @@ DopplerResidual Frame(std::mt19937& rng, const Eigen::Vector3d& v_true,
 // Gauss-Newton on the block alone: v <- v - (J^T J)^-1 J^T y.
 Eigen::Vector3d Fit(const DopplerResidual& model, Eigen::Vector3d v) {
   for (int iteration = 0; iteration < 20; ++iteration) {
-    const Block b = Evaluate(model, v);
+    const DopplerBlock b = Evaluate(model, v);
     const Eigen::Vector3d step = (b.J.transpose() * b.J).ldlt().solve(b.J.transpose() * b.y);
     v -= step;
     if (step.norm() < 1e-12) break;
@@ -96,7 +81,7 @@ TEST(DopplerAngleCorrectionTest, CompressionKeepsTheCorrectedCostGradientAndGaus
   const Eigen::Matrix3d S = model.angle_correction;
   ASSERT_GT(S.norm(), 0.0);
   const Eigen::Vector3d v = v_true + Eigen::Vector3d(0.03, 0.04, -0.02);
-  const Block b = Evaluate(model, v);
+  const DopplerBlock b = Evaluate(model, v);
   // The N robustified rows at v, and their Jacobian with respect to v.
   double rows_cost = 0.0;
   Eigen::Vector3d rows_gradient = Eigen::Vector3d::Zero();

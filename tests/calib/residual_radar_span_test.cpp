@@ -12,9 +12,11 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
+#include "doppler_block.hpp"
 #include "radcal/calib/batch_rotation_manifold.hpp"
 #include "radcal/calib/residual_doppler.hpp"
 #include "radcal/calib/residual_ego_velocity.hpp"
@@ -265,24 +267,13 @@ TEST(RadarSpanCostFunctionTest, ContinuousAcrossSegmentBoundary) {
 
 // The 4-number block has the cost, gradient and Gauss-Newton matrix of the N robustified rows.
 TEST(DopplerResidualTest, CompressionKeepsCostGradientAndGaussNewtonMatrix) {
-  using Jet = ceres::Jet<double, 3>;
   const Eigen::Vector3d v_true(0.5, 1.0, -0.1);
   const DopplerResidual model = MakeDopplerModel(7, v_true);
   const Eigen::Vector3d v_eval = v_true + Eigen::Vector3d(0.03, -0.02, 0.05);
-  // Feed v_r through the identity extrinsic with s = 1 and omega = 0, so v_c = v_r.
-  const std::array<Jet, 4> q = {Jet(0.0), Jet(0.0), Jet(0.0), Jet(1.0)};
-  const std::array<Jet, 3> t = {Jet(0.0), Jet(0.0), Jet(0.0)};
-  const Jet s(1.0);
-  CameraMotion<Jet> motion;
-  for (int k = 0; k < 3; ++k) motion.v_c[k] = Jet(v_eval[k], k);
-  std::array<Jet, 4> y;
-  ASSERT_TRUE(model(q.data(), t.data(), &s, motion, y.data()));
-  Eigen::Matrix<double, 4, 3> J;
-  Eigen::Vector4d yv;
-  for (int i = 0; i < 4; ++i) {
-    yv[i] = y[static_cast<std::size_t>(i)].a;
-    J.row(i) = y[static_cast<std::size_t>(i)].v.transpose();
-  }
+  const std::optional<testing::DopplerBlock> block = testing::EvaluateDopplerBlock(model, v_eval);
+  ASSERT_TRUE(block.has_value());
+  const Eigen::Vector4d& yv = block->y;
+  const Eigen::Matrix<double, 4, 3>& J = block->J;
   // The N-row reference with its Jacobian by forward differences of the exact transform.
   const Eigen::Index n = static_cast<Eigen::Index>(model.size());
   Eigen::VectorXd f(n);

@@ -8,11 +8,16 @@
 #include <string>
 
 #include "little_endian.hpp"
+#include "tlv_walk.hpp"
 
 namespace radcal::ti_mmwave {
 namespace {
 
 using detail::Load;
+using detail::Tlv;
+using detail::TlvLength;
+using detail::TlvList;
+using detail::WalkTlvs;
 
 constexpr std::size_t kPointSizeSdk3 = 16;     // float x, y, z, velocity
 constexpr std::size_t kSideInfoSize = 4;       // int16 snr, noise
@@ -145,47 +150,32 @@ Result<DecodedPacket> DecodeFramePacket(std::span<const std::uint8_t> packet) {
   const std::span<const std::uint8_t> body = packet.first(header->total_packet_len);
   const bool q_format = UsesQFormatPoints(header->version);
   bool has_points = false;
-  std::size_t side_info_count = 0;
-  std::size_t offset = header->header_size;
-  // Each TLV needs at least its 8-byte header, which bounds the loop for a corrupted num_tlvs.
-  for (std::uint32_t i = 0; i < header->num_tlvs; ++i) {
-    if (body.size() - offset < kTlvHeaderSize) {
-      return ParseError("TLV " + std::to_string(i) + " of " + std::to_string(header->num_tlvs) +
-                        " at offset " + std::to_string(offset) + " overruns totalPacketLen " +
-                        std::to_string(body.size()));
-    }
-    const auto type = Load<std::uint32_t>(body, offset);
-    const auto length = Load<std::uint32_t>(body, offset + 4);
-    const std::size_t payload_offset = offset + kTlvHeaderSize;
-    if (length > body.size() - payload_offset) {
-      return ParseError("TLV type " + std::to_string(type) + " at offset " +
-                        std::to_string(offset) + " has length " + std::to_string(length) +
-                        ", beyond totalPacketLen " + std::to_string(body.size()));
-    }
-    const std::span<const std::uint8_t> payload = body.subspan(payload_offset, length);
-    decoded.tlv_types.push_back(type);
-    if (type == tlv_type::kDetectedPoints) {
-      if (has_points) return ParseError("second point TLV at offset " + std::to_string(offset));
+  Result<TlvList> walked =
+      WalkTlvs(body, header->header_size, header->num_tlvs, TlvLength::kPayload);
+  if (!walked) return ParseError(walked.error().message);
+  const Tlv* side_info = nullptr;
+  for (const Tlv& tlv : walked->tlvs) {
+    decoded.tlv_types.push_back(tlv.type);
+    if (tlv.type == tlv_type::kDetectedPoints) {
+      if (has_points) return ParseError("second point TLV at offset " + std::to_string(tlv.offset));
       has_points = true;
-      Status status = q_format ? DecodeQFormatPoints(payload, offset, decoded.frame)
-                               : DecodeFloatPoints(payload, offset, decoded.frame);
+      Status status = q_format ? DecodeQFormatPoints(tlv.payload, tlv.offset, decoded.frame)
+                               : DecodeFloatPoints(tlv.payload, tlv.offset, decoded.frame);
       if (!status) return status.error();
-    } else if (type == tlv_type::kDetectedPointsSideInfo && !q_format) {
-      if (decoded.has_side_info) {
-        return ParseError("second side-info TLV at offset " + std::to_string(offset));
+    } else if (tlv.type == tlv_type::kDetectedPointsSideInfo && !q_format) {
+      if (side_info != nullptr) {
+        return ParseError("second side-info TLV at offset " + std::to_string(tlv.offset));
       }
-      if (length % kSideInfoSize != 0) {
-        return ParseError("side-info TLV at offset " + std::to_string(offset) + " has length " +
-                          std::to_string(length) + ", not a multiple of 4");
+      if (tlv.payload.size() % kSideInfoSize != 0) {
+        return ParseError("side-info TLV at offset " + std::to_string(tlv.offset) + " has length " +
+                          std::to_string(tlv.payload.size()) + ", not a multiple of 4");
       }
-      decoded.has_side_info = true;
-      side_info_count = length / kSideInfoSize;
+      side_info = &tlv;
     }
-    offset = payload_offset + length;
   }
-  if (body.size() - offset >= kPacketAlignment) {
+  if (body.size() - walked->end >= kPacketAlignment) {
     return ParseError("frame " + std::to_string(header->frame_number) + ": TLVs end at " +
-                      std::to_string(offset) + " but totalPacketLen is " +
+                      std::to_string(walked->end) + " but totalPacketLen is " +
                       std::to_string(body.size()) + ", more than one padding block");
   }
   if (has_points && decoded.frame.points.size() != header->num_detected_obj) {
@@ -193,28 +183,20 @@ Result<DecodedPacket> DecodeFramePacket(std::span<const std::uint8_t> packet) {
                       std::to_string(header->num_detected_obj) + " objects, point TLV holds " +
                       std::to_string(decoded.frame.points.size()));
   }
-  if (decoded.has_side_info) {
+  if (side_info != nullptr) {
+    const std::size_t side_info_count = side_info->payload.size() / kSideInfoSize;
     if (side_info_count != decoded.frame.points.size()) {
       return ParseError("frame " + std::to_string(header->frame_number) + ": side-info TLV has " +
                         std::to_string(side_info_count) + " entries for " +
                         std::to_string(decoded.frame.points.size()) + " points");
     }
-    // Second pass: TLV 7 may precede TLV 1 in principle, so it is applied once both are known.
-    offset = header->header_size;
-    for (std::uint32_t i = 0; i < header->num_tlvs; ++i) {
-      const auto type = Load<std::uint32_t>(body, offset);
-      const auto length = Load<std::uint32_t>(body, offset + 4);
-      if (type == tlv_type::kDetectedPointsSideInfo) {
-        const std::span<const std::uint8_t> payload = body.subspan(offset + kTlvHeaderSize, length);
-        for (std::size_t k = 0; k < decoded.frame.points.size(); ++k) {
-          decoded.frame.points[k].snr_db =
-              DecibelsFromTenths(Load<std::int16_t>(payload, k * kSideInfoSize));
-          decoded.frame.points[k].noise_db =
-              DecibelsFromTenths(Load<std::int16_t>(payload, k * kSideInfoSize + 2));
-        }
-        break;
-      }
-      offset += kTlvHeaderSize + length;
+    // Applied once both are known: TLV 7 may precede TLV 1 in principle.
+    decoded.has_side_info = true;
+    for (std::size_t k = 0; k < decoded.frame.points.size(); ++k) {
+      decoded.frame.points[k].snr_db =
+          DecibelsFromTenths(Load<std::int16_t>(side_info->payload, k * kSideInfoSize));
+      decoded.frame.points[k].noise_db =
+          DecibelsFromTenths(Load<std::int16_t>(side_info->payload, k * kSideInfoSize + 2));
     }
   }
   return decoded;

@@ -7,13 +7,17 @@
 
 #include "little_endian.hpp"
 #include "radcal/ti_mmwave/frame_packet.hpp"
+#include "tlv_walk.hpp"
 
 namespace radcal::ti_mmwave {
 namespace {
 
 using detail::Load;
+using detail::Tlv;
+using detail::TlvLength;
+using detail::TlvList;
+using detail::WalkTlvs;
 
-constexpr std::size_t kTlvHeader = 8;
 constexpr std::size_t kUnitsSize = 5 * sizeof(float);
 constexpr std::size_t kCompressedPointSize = 8;
 constexpr std::size_t kTargetSize = 112;
@@ -133,38 +137,24 @@ Result<DecodedPeopleCountingPacket> DecodePeopleCountingPacket(
                       std::to_string(packet.size()));
   }
   const std::span<const std::uint8_t> body = packet.first(header->total_packet_len);
-  std::size_t offset = kPeopleCountingHeaderSize;
-  for (std::uint16_t i = 0; i < header->num_tlvs; ++i) {
-    if (body.size() - offset < kTlvHeader) {
-      return ParseError("TLV " + std::to_string(i) + " of " + std::to_string(header->num_tlvs) +
-                        " at offset " + std::to_string(offset) + " overruns totalPacketLen " +
-                        std::to_string(body.size()));
-    }
-    const auto type = Load<std::uint32_t>(body, offset);
-    const auto length = Load<std::uint32_t>(body, offset + 4);
-    if (length < kTlvHeader || length > body.size() - offset) {
-      return ParseError("TLV type " + std::to_string(type) + " at offset " +
-                        std::to_string(offset) + " has length " + std::to_string(length) +
-                        " (it includes its 8-byte header; packet has " +
-                        std::to_string(body.size()) + " bytes)");
-    }
-    const std::span<const std::uint8_t> payload =
-        body.subspan(offset + kTlvHeader, length - kTlvHeader);
-    decoded.tlv_types.push_back(type);
+  Result<TlvList> walked =
+      WalkTlvs(body, kPeopleCountingHeaderSize, header->num_tlvs, TlvLength::kHeaderAndPayload);
+  if (!walked) return ParseError(walked.error().message);
+  for (const Tlv& tlv : walked->tlvs) {
+    decoded.tlv_types.push_back(tlv.type);
     Status status = Status::Ok();
-    if (type == people_counting_tlv_type::kCompressedPoints) {
-      status = DecodeCompressedPoints(payload, offset, decoded.frame);
-    } else if (type == people_counting_tlv_type::kTargets) {
-      status = DecodeTargets(payload, offset, decoded.targets);
-    } else if (type == people_counting_tlv_type::kTargetIndex) {
-      decoded.target_index.assign(payload.begin(), payload.end());
+    if (tlv.type == people_counting_tlv_type::kCompressedPoints) {
+      status = DecodeCompressedPoints(tlv.payload, tlv.offset, decoded.frame);
+    } else if (tlv.type == people_counting_tlv_type::kTargets) {
+      status = DecodeTargets(tlv.payload, tlv.offset, decoded.targets);
+    } else if (tlv.type == people_counting_tlv_type::kTargetIndex) {
+      decoded.target_index.assign(tlv.payload.begin(), tlv.payload.end());
     }
     if (!status) return status.error();
-    offset += length;
   }
-  if (offset != body.size()) {
+  if (walked->end != body.size()) {
     return ParseError("frame " + std::to_string(header->frame_number) + ": TLVs end at " +
-                      std::to_string(offset) + " but totalPacketLen is " +
+                      std::to_string(walked->end) + " but totalPacketLen is " +
                       std::to_string(body.size()));
   }
   return decoded;
