@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <numbers>
@@ -150,6 +151,23 @@ TEST(StaticSceneCheckTest, FramesWithoutCameraPosesAreKeptUnchecked) {
   }
   EXPECT_GE(result.detections_unchecked, second_half_points);
   EXPECT_GT(result.detections_unsupported, 0u);
+}
+
+// Poses in reverse order check as in time order; a NaN detection is kept, unchecked.
+TEST(StaticSceneCheckTest, TakesPosesInTimeOrderAndKeepsNonFinitePoints) {
+  sim::Scenario scenario = Scene(0.2, 1.0, 8);
+  const StaticSceneResult in_order = Check(scenario, Truth(scenario), scenario.camera_poses);
+  std::vector<StampedPose> reversed(scenario.camera_poses.rbegin(), scenario.camera_poses.rend());
+  const StaticSceneResult from_reversed = Check(scenario, Truth(scenario), reversed);
+  EXPECT_TRUE(from_reversed.frames == in_order.frames);
+  EXPECT_EQ(from_reversed.detections_unsupported, in_order.detections_unsupported);
+
+  RadarPoint& broken = scenario.radar_frames[300].points.front();
+  broken.x_m = std::nanf("");
+  const StaticSceneResult with_nan = Check(scenario, Truth(scenario), scenario.camera_poses);
+  EXPECT_EQ(with_nan.detections_unchecked, in_order.detections_unchecked + 1);
+  ASSERT_FALSE(with_nan.frames[300].points.empty());
+  EXPECT_TRUE(std::isnan(with_nan.frames[300].points.front().x_m));
 }
 
 TEST(StaticSceneCheckTest, RejectsInvalidOptions) {

@@ -58,8 +58,11 @@ std::optional<RadarPose> RadarPoseAt(const std::vector<StampedPose>& poses,
   const std::optional<double> scale = calibration.segment_scales.empty()
                                           ? std::optional<double>(calibration.scale)
                                           : calibration.ScaleOf(a.segment);
-  if (!scale || !a.q_world_body.coeffs().allFinite() || !b.q_world_body.coeffs().allFinite() ||
-      !a.p_world_body.allFinite() || !b.p_world_body.allFinite()) {
+  const auto usable = [](const StampedPose& pose) {
+    return pose.q_world_body.coeffs().allFinite() && pose.q_world_body.norm() > 0.5 &&
+           pose.p_world_body.allFinite();
+  };
+  if (!scale || !usable(a) || !usable(b)) {
     return std::nullopt;
   }
   const double span = ToSeconds(b.stamp - a.stamp);

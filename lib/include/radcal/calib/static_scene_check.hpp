@@ -80,8 +80,9 @@ struct StaticSceneResult {
 };
 
 /// Checks every detection against the frames around it. `azimuth_sigma_rad` and
-/// `elevation_sigma_rad` are the radar's angle noise (one detection). Never fails: bad input
-/// (non-finite points, poses out of order or missing) is left unchecked.
+/// `elevation_sigma_rad` are the radar's angle noise (one detection). Never fails: frames and
+/// poses out of time order are taken in time order; non-finite points, and frames without a usable
+/// pose around them, are kept unchecked.
 StaticSceneResult CheckStaticScene(const std::vector<RadarFrame>& frames,
                                    const std::vector<StampedPose>& camera_poses,
                                    const CalibrationParameters& calibration,
