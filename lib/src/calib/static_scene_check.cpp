@@ -7,6 +7,8 @@
 #include <numeric>
 #include <optional>
 
+#include "radcal/radar/direction_noise.hpp"
+
 namespace radcal::calib {
 namespace {
 
@@ -163,15 +165,18 @@ StaticSceneResult CheckStaticScene(const std::vector<RadarFrame>& frames,
         continue;
       }
       const Eigen::Vector3d u = xyz / range;
-      const double azimuth = std::atan2(u.x(), u.y());
-      const double elevation = std::asin(std::clamp(u.z(), -1.0, 1.0));
-      const double ca = std::cos(azimuth), sa = std::sin(azimuth);
-      const double ce = std::cos(elevation), se = std::sin(elevation);
-      // The azimuth noise moves the direction by cos(elevation) x the angle along e_az.
-      const double arc_az = ce * azimuth_sigma_rad;
+      // du/daz has the length cos(elevation): the azimuth noise moves the direction by that much
+      // of its angle. At the zenith the azimuth is undefined; no radar looks there.
+      const radar::DirectionGradients g = radar::DirectionGradientsOf(u);
+      const double cos_elevation = g.azimuth.norm();
+      if (!(cos_elevation > 1e-9)) {
+        ++result.detections_unchecked;
+        continue;
+      }
+      const double arc_az = cos_elevation * azimuth_sigma_rad;
       const double pose_angle_sq = pose_sq / (range * range);
       detections.push_back(
-          {i, range, u, Eigen::Vector3d(ca, -sa, 0.0), Eigen::Vector3d(-sa * se, -ca * se, ce),
+          {i, range, u, g.azimuth / cos_elevation, g.elevation,
            1.0 / std::sqrt(2.0 * arc_az * arc_az + pose_angle_sq),
            1.0 / std::sqrt(2.0 * elevation_sigma_rad * elevation_sigma_rad + pose_angle_sq)});
     }
