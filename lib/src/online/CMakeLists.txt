@@ -1,0 +1,9 @@
+# radcal_online: the online calibration, fed one window's calibration at a time by the daemon.
+# Plain classes on plain structs, time passed in: no threads, no I/O. One target_sources line per
+# file, so that every part of the module adds its sources without touching the others' lines.
+add_library(radcal_online STATIC)
+target_link_libraries(radcal_online
+  PUBLIC radcal_core radcal_geometry radcal_calib
+  PRIVATE radcal_compile_options)
+# The estimate of one window, built from its calibration report.
+target_sources(radcal_online PRIVATE calibration_estimate.cpp)
