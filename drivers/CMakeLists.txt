@@ -1,4 +1,5 @@
 # Devices and transports: bytes -> framing -> decoding -> typed events. No estimation here.
+add_subdirectory(platform)
 add_subdirectory(ti_mmwave)
 add_subdirectory(can)
 add_subdirectory(serial)

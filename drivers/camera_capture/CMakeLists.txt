@@ -7,10 +7,9 @@ add_library(radcal_camera_capture STATIC
   src/camera_capture.cpp
   src/captured_frame.cpp
   src/euroc_folder_grabber.cpp
-  src/frame_queue.cpp
   src/video_backend.cpp
   src/video_capture_grabber.cpp)
 target_include_directories(radcal_camera_capture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(radcal_camera_capture
-  PUBLIC radcal_core radcal_serial opencv_core Threads::Threads
+  PUBLIC radcal_core radcal_platform radcal_serial opencv_core Threads::Threads
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_videoio spdlog::spdlog radcal_compile_options)

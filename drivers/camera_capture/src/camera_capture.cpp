@@ -245,7 +245,7 @@ NextResult CameraCapture::Next(Duration timeout, CapturedFrame* frame) {
   assert(frame != nullptr);
   if (stop_requested_.load()) return NextResult::kStopped;
   switch (queue_.Pop(timeout, frame)) {
-    case PopResult::kFrame: {
+    case PopResult::kItem: {
       delivered_.fetch_add(1);
       const auto now = SteadyClock::now();
       if (stalled_) {

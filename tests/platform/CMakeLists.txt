@@ -1,0 +1,1 @@
+radcal_add_test(radcal_platform_test SOURCES bounded_queue_test.cpp LIBS radcal_platform)
