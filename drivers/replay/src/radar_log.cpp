@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "radcal/can/ti_can_radar_decoder.hpp"
-#include "radcal/io/byte_capture.hpp"
 #include "radcal/io/candump.hpp"
+#include "radcal/io/chunked_byte_reader.hpp"
 #include "radcal/io/radar_csv.hpp"
 #include "radcal/rosbag/bag.hpp"
 #include "radcal/rosbag/point_cloud2.hpp"
@@ -104,6 +104,10 @@ std::uint64_t CountFrames(std::span<const std::uint8_t> bytes, ti_mmwave::UartFr
   return frames;
 }
 
+bool StopRequested(const RadarLogOptions& options) {
+  return options.stop_requested != nullptr && options.stop_requested->load();
+}
+
 // Unwraps the 32-bit timeCpuCycles counter into seconds since the first frame.
 class CycleCounterStamper {
  public:
@@ -121,15 +125,23 @@ class CycleCounterStamper {
   std::uint64_t total_cycles_ = 0;
 };
 
+// Reads the first `size` bytes of a file (fewer when it is shorter).
+Result<std::vector<std::uint8_t>> ReadHead(const std::filesystem::path& path, std::size_t size) {
+  auto reader = io::ChunkedByteReader::Open(path, size);
+  if (!reader.ok()) return reader.error();
+  auto chunk = reader->Next();
+  if (!chunk.ok()) return chunk.error();
+  return std::vector<std::uint8_t>(chunk->begin(), chunk->end());
+}
+
 Result<RadarLogSummary> ReplayTiUart(const std::filesystem::path& path,
                                      const RadarLogOptions& options, const RadarFrameSink& sink) {
-  auto bytes = io::ReadByteCapture(path);
-  if (!bytes.ok()) return bytes.error();
   // Which framing: the one that decodes more frames from the start of the capture.
   constexpr std::size_t kProbeBytes = 256 * 1024;
-  const std::span<const std::uint8_t> probe(bytes->data(), std::min(bytes->size(), kProbeBytes));
-  const bool people_counting = CountFrames(probe, ti_mmwave::UartFraming::kPeopleCounting) >
-                               CountFrames(probe, ti_mmwave::UartFraming::kOutOfBoxDemo);
+  auto probe = ReadHead(path, kProbeBytes);
+  if (!probe.ok()) return probe.error();
+  const bool people_counting = CountFrames(*probe, ti_mmwave::UartFraming::kPeopleCounting) >
+                               CountFrames(*probe, ti_mmwave::UartFraming::kOutOfBoxDemo);
 
   ti_mmwave::UartDecoderOptions decoder_options;
   decoder_options.framing = people_counting ? ti_mmwave::UartFraming::kPeopleCounting
@@ -143,7 +155,17 @@ Result<RadarLogSummary> ReplayTiUart(const std::filesystem::path& path,
     if (!people_counting) frame.frame.stamp = stamper.Stamp(frame.time_cpu_cycles);
     sink(std::move(frame.frame));
   });
-  decoder.Feed(*bytes, Timestamp(0));
+  // The capture is fed in pieces: the decoder is a stream decoder, and an hour of capture never
+  // sits in memory. The host stamp passed with each piece is ignored (the stamper sets it).
+  constexpr std::size_t kChunkBytes = 64 * 1024;
+  auto reader = io::ChunkedByteReader::Open(path, kChunkBytes);
+  if (!reader.ok()) return reader.error();
+  while (!StopRequested(options)) {
+    auto chunk = reader->Next();
+    if (!chunk.ok()) return chunk.error();
+    if (chunk->empty()) break;
+    decoder.Feed(*chunk, Timestamp(0));
+  }
   decoder.Finish();
   CopyUartStats(decoder.stats(), &summary);
   return summary;
@@ -170,13 +192,25 @@ Result<RadarLogSummary> ReplayTiChunks(const std::filesystem::path& path,
   return summary;
 }
 
-Result<RadarLogSummary> ReplayCsv(const std::filesystem::path& path, const RadarFrameSink& sink) {
-  auto frames = io::ReadRadarCsv(path);
-  if (!frames.ok()) return frames.error();
+Result<RadarLogSummary> ReplayCsv(const std::filesystem::path& path, const RadarLogOptions& options,
+                                  const RadarFrameSink& sink) {
+  auto reader = io::RadarCsvReader::Open(path);
+  if (!reader.ok()) return reader.error();
   RadarLogSummary summary;
   summary.format = RadarLogFormat::kCsv;
   summary.framing = "radar detection CSV";
-  for (RadarFrame& frame : *frames) sink(std::move(frame));
+  while (!StopRequested(options)) {
+    auto frame = reader->Next();
+    if (!frame.ok()) {
+      // A bad row is dropped and counted; the frames around it are still delivered.
+      ++summary.bad_records;
+      ++summary.counters["bad_lines"];
+      if (summary.bad_records == 1) summary.first_bad_record = frame.error().message;
+      continue;
+    }
+    if (!*frame) break;
+    sink(std::move(**frame));
+  }
   return summary;
 }
 
@@ -214,8 +248,8 @@ Result<RadarLogSummary> ReplayRosbag(const std::filesystem::path& path,
 
 Result<RadarLogSummary> ReplayCandump(const std::filesystem::path& path,
                                       const RadarLogOptions& options, const RadarFrameSink& sink) {
-  auto log = io::ReadCandumpLog(path, io::CandumpReadMode::kCollectErrors);
-  if (!log.ok()) return log.error();
+  auto reader = io::CandumpReader::Open(path);
+  if (!reader.ok()) return reader.error();
   RadarLogSummary summary;
   summary.format = RadarLogFormat::kCandump;
   summary.framing = "TI CAN-FD scheme";
@@ -228,8 +262,15 @@ Result<RadarLogSummary> ReplayCandump(const std::filesystem::path& path,
     }
     sink(std::move(packet->frame));
   };
-  for (const io::CandumpRecord& record : log->records) {
-    deliver(decoder.Push(record.frame, record.stamp));
+  std::uint64_t bad_lines = 0;
+  while (!StopRequested(options)) {
+    auto record = reader->Next();
+    if (!record.ok()) {
+      if (++bad_lines == 1) summary.first_bad_record = record.error().message;
+      continue;
+    }
+    if (!*record) break;
+    deliver(decoder.Push((*record)->frame, (*record)->stamp));
   }
   deliver(decoder.Finish());
   const can::TiCanRadarDecoderStats stats = decoder.stats();
@@ -238,11 +279,11 @@ Result<RadarLogSummary> ReplayCandump(const std::filesystem::path& path,
   summary.malformed_frames = reassembly.bad_headers + reassembly.sequence_errors +
                              reassembly.inconsistent_tlvs + stats.decode_errors;
   summary.frame_number_gaps = stats.frame_number_gaps;
-  summary.bad_records = log->line_errors.size();
+  summary.bad_records = bad_lines;
   summary.counters = {
       {"can_frames", reassembly.frames},
-      {"bad_lines", log->line_errors.size()},
-      {"comment_lines", log->comment_lines},
+      {"bad_lines", bad_lines},
+      {"comment_lines", reader->comment_lines()},
       {"foreign_frames", reassembly.foreign_frames},
       {"other_sensor_frames", reassembly.other_sensor_frames},
       {"duplicate_frames", reassembly.duplicate_frames},
@@ -261,7 +302,7 @@ Result<RadarLogSummary> ReplayFormat(const std::filesystem::path& path, RadarLog
                                      const RadarLogOptions& options, const RadarFrameSink& sink) {
   switch (format) {
     case RadarLogFormat::kCsv:
-      return ReplayCsv(path, sink);
+      return ReplayCsv(path, options, sink);
     case RadarLogFormat::kTiUart:
       return ReplayTiUart(path, options, sink);
     case RadarLogFormat::kTiChunks:

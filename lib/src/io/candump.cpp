@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <memory>
+#include <utility>
 
 #include "radcal/io/atomic_file.hpp"
 #include "radcal/io/decimal_time.hpp"
@@ -324,30 +327,76 @@ Result<std::string> FormatCandumpLine(const CandumpRecord& record) {
   return out;
 }
 
-Result<CandumpLog> ReadCandumpLog(std::istream& in, std::string_view source_name,
-                                  CandumpReadMode mode) {
-  CandumpLog log;
-  internal::LineReader reader(in);
+struct CandumpReader::State {
+  State(std::istream& in, std::string name) : reader(in), source_name(std::move(name)) {}
+
+  std::unique_ptr<std::ifstream> file;  // set when the reader opened the file itself
+  internal::LineReader reader;
+  std::string source_name;
+  std::size_t comment_lines = 0;
+};
+
+CandumpReader::CandumpReader(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+CandumpReader::CandumpReader(std::istream& in, std::string_view source_name)
+    : state_(std::make_unique<State>(in, std::string(source_name))) {}
+
+CandumpReader::CandumpReader(CandumpReader&&) noexcept = default;
+CandumpReader& CandumpReader::operator=(CandumpReader&&) noexcept = default;
+CandumpReader::~CandumpReader() = default;
+
+Result<CandumpReader> CandumpReader::Open(const std::filesystem::path& path) {
+  Result<std::ifstream> opened = internal::OpenForReading(path);
+  if (!opened.ok()) return opened.error();
+  auto file = std::make_unique<std::ifstream>(std::move(*opened));
+  auto state = std::make_unique<State>(*file, path.string());
+  state->file = std::move(file);
+  return CandumpReader(std::move(state));
+}
+
+std::size_t CandumpReader::comment_lines() const {
+  return state_->comment_lines;
+}
+
+Result<std::optional<CandumpRecord>> CandumpReader::Next() {
   std::string_view line;
-  while (reader.Next(&line)) {
+  while (state_->reader.Next(&line)) {
     // canplayer treats every line that does not begin with '(' as a comment. A line that begins
     // with blanks and then '(' is a record that lost its first column, not a comment.
     const std::size_t first = line.find_first_not_of(" \t");
     if (first == std::string_view::npos || line[first] != '(') {
-      ++log.comment_lines;
+      ++state_->comment_lines;
       continue;
     }
     Result<CandumpRecord> record = ParseCandumpLine(line);
-    if (record.ok()) {
-      log.records.push_back(std::move(record).value());
+    if (record.ok()) return std::optional<CandumpRecord>(std::move(record).value());
+    Error error = internal::ParseErrorAt(state_->source_name, state_->reader.line_number(),
+                                         record.error().message);
+    error.code = record.error().code;
+    return error;
+  }
+  if (state_->reader.failed()) {
+    return internal::ReadErrorAfter(state_->source_name, state_->reader.line_number());
+  }
+  return std::optional<CandumpRecord>();
+}
+
+Result<CandumpLog> ReadCandumpLog(std::istream& in, std::string_view source_name,
+                                  CandumpReadMode mode) {
+  CandumpLog log;
+  CandumpReader reader(in, source_name);
+  while (true) {
+    Result<std::optional<CandumpRecord>> record = reader.Next();
+    if (!record.ok()) {
+      // A failed stream is the error of the whole read in either mode.
+      if (mode == CandumpReadMode::kStrict || in.bad()) return record.error();
+      log.line_errors.push_back(record.error());
       continue;
     }
-    Error error = internal::ParseErrorAt(source_name, reader.line_number(), record.error().message);
-    error.code = record.error().code;
-    if (mode == CandumpReadMode::kStrict) return error;
-    log.line_errors.push_back(std::move(error));
+    if (!*record) break;
+    log.records.push_back(std::move(**record));
   }
-  if (reader.failed()) return internal::ReadErrorAfter(source_name, reader.line_number());
+  log.comment_lines = reader.comment_lines();
   return log;
 }
 

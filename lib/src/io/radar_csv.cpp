@@ -1,6 +1,9 @@
 #include "radcal/io/radar_csv.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <memory>
+#include <utility>
 
 #include "radcal/io/atomic_file.hpp"
 #include "radcal/io/decimal_time.hpp"
@@ -12,12 +15,30 @@ namespace {
 
 constexpr std::size_t kCsvFieldCount = 8;
 
+constexpr const char* kFieldNames[kCsvFieldCount] = {"timestamp_s", "frame",  "x",       "y", "z",
+                                                     "doppler",     "snr_db", "noise_db"};
+
 }  // namespace
 
-Result<std::vector<RadarFrame>> ReadRadarCsv(std::istream& in, std::string_view source_name) {
-  constexpr const char* kFieldNames[kCsvFieldCount] = {"timestamp_s", "frame",  "x",       "y", "z",
-                                                       "doppler",     "snr_db", "noise_db"};
-  internal::LineReader reader(in);
+// The reader keeps one frame in the making: a frame is complete only when the first row of the
+// next frame (or the end of the file) is read, so that row is parsed into `next` and waits there.
+struct RadarCsvReader::State {
+  State(std::istream& in, std::string name) : reader(in), source_name(std::move(name)) {}
+
+  std::unique_ptr<std::ifstream> file;  // set when the reader opened the file itself
+  internal::LineReader reader;
+  std::string source_name;
+  bool header_checked = false;
+  bool failed = false;
+  std::optional<RadarFrame> pending;  // the frame whose rows are being read
+  std::size_t pending_first_line = 0;
+  std::vector<std::string_view> fields;
+
+  Status CheckHeader();
+  Result<std::optional<RadarFrame>> Next();
+};
+
+Status RadarCsvReader::State::CheckHeader() {
   std::string_view line;
   if (!reader.Next(&line)) {
     if (reader.failed()) return internal::ReadErrorAfter(source_name, 0);
@@ -30,10 +51,15 @@ Result<std::vector<RadarFrame>> ReadRadarCsv(std::istream& in, std::string_view 
                                   "expected the header '" + std::string(kRadarCsvHeader) +
                                       "', found " + internal::Quote(line));
   }
+  header_checked = true;
+  return Status::Ok();
+}
 
-  std::vector<RadarFrame> frames;
-  std::vector<std::string_view> fields;
-  std::size_t frame_first_line = 0;  // line of the first row of frames.back()
+Result<std::optional<RadarFrame>> RadarCsvReader::State::Next() {
+  if (!header_checked) {
+    if (Status header = CheckHeader(); !header.ok()) return header.error();
+  }
+  std::string_view line;
   while (reader.Next(&line)) {
     const std::size_t line_number = reader.line_number();
     const auto fail = [&](std::string_view message) {
@@ -61,33 +87,81 @@ Result<std::vector<RadarFrame>> ReadRadarCsv(std::istream& in, std::string_view 
     }
     const RadarPoint point{values[0], values[1], values[2], values[3], values[4], values[5]};
 
-    if (!frames.empty() && frames.back().frame_number == *frame_number) {
-      if (frames.back().stamp != *stamp) {
-        return fail("expected timestamp_s " + FormatDecimalSeconds(frames.back().stamp) +
+    if (pending && pending->frame_number == *frame_number) {
+      if (pending->stamp != *stamp) {
+        return fail("expected timestamp_s " + FormatDecimalSeconds(pending->stamp) +
                     " for every row of frame " + std::to_string(*frame_number) + " (as on line " +
-                    std::to_string(frame_first_line) + "), found " + FormatDecimalSeconds(*stamp));
+                    std::to_string(pending_first_line) + "), found " +
+                    FormatDecimalSeconds(*stamp));
       }
-      frames.back().points.push_back(point);
+      pending->points.push_back(point);
       continue;
     }
-    if (!frames.empty() && *stamp <= frames.back().stamp) {
-      const bool duplicate = *stamp == frames.back().stamp;
-      return fail("expected frame " + std::to_string(*frame_number) + " to be later than frame " +
-                  std::to_string(frames.back().frame_number) + " at " +
-                  FormatDecimalSeconds(frames.back().stamp) + " (line " +
-                  std::to_string(frame_first_line) + "), found " +
-                  (duplicate ? "the same time " : "the earlier time ") +
-                  FormatDecimalSeconds(*stamp));
+    if (pending && *stamp <= pending->stamp) {
+      const bool duplicate = *stamp == pending->stamp;
+      return fail(
+          "expected frame " + std::to_string(*frame_number) + " to be later than frame " +
+          std::to_string(pending->frame_number) + " at " + FormatDecimalSeconds(pending->stamp) +
+          " (line " + std::to_string(pending_first_line) + "), found " +
+          (duplicate ? "the same time " : "the earlier time ") + FormatDecimalSeconds(*stamp));
     }
     RadarFrame frame;
     frame.stamp = *stamp;
     frame.frame_number = *frame_number;
     frame.points.push_back(point);
-    frames.push_back(std::move(frame));
-    frame_first_line = line_number;
+    std::optional<RadarFrame> complete = std::move(pending);
+    pending = std::move(frame);
+    pending_first_line = line_number;
+    if (complete) return complete;
   }
   if (reader.failed()) return internal::ReadErrorAfter(source_name, reader.line_number());
-  return frames;
+  std::optional<RadarFrame> last = std::move(pending);
+  pending.reset();
+  return last;
+}
+
+RadarCsvReader::RadarCsvReader(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+RadarCsvReader::RadarCsvReader(std::istream& in, std::string_view source_name)
+    : state_(std::make_unique<State>(in, std::string(source_name))) {}
+
+RadarCsvReader::RadarCsvReader(RadarCsvReader&&) noexcept = default;
+RadarCsvReader& RadarCsvReader::operator=(RadarCsvReader&&) noexcept = default;
+RadarCsvReader::~RadarCsvReader() = default;
+
+Result<RadarCsvReader> RadarCsvReader::Open(const std::filesystem::path& path) {
+  Result<std::ifstream> opened = internal::OpenForReading(path);
+  if (!opened.ok()) return opened.error();
+  auto file = std::make_unique<std::ifstream>(std::move(*opened));
+  auto state = std::make_unique<State>(*file, path.string());
+  state->file = std::move(file);
+  if (Status header = state->CheckHeader(); !header.ok()) return header.error();
+  return RadarCsvReader(std::move(state));
+}
+
+Result<std::optional<RadarFrame>> RadarCsvReader::Next() {
+  // A wrong header or a failed stream ends reading for good; a bad row is dropped, and the next
+  // call goes on with the row after it.
+  if (state_->failed) {
+    return Error{ErrorCode::kParseError, state_->source_name + ": reading ended at an error"};
+  }
+  const bool had_header = state_->header_checked;
+  Result<std::optional<RadarFrame>> next = state_->Next();
+  if (!next.ok() && ((!had_header && !state_->header_checked) || state_->reader.failed())) {
+    state_->failed = true;
+  }
+  return next;
+}
+
+Result<std::vector<RadarFrame>> ReadRadarCsv(std::istream& in, std::string_view source_name) {
+  RadarCsvReader reader(in, source_name);
+  std::vector<RadarFrame> frames;
+  while (true) {
+    Result<std::optional<RadarFrame>> next = reader.Next();
+    if (!next.ok()) return next.error();
+    if (!*next) return frames;
+    frames.push_back(std::move(**next));
+  }
 }
 
 Result<std::vector<RadarFrame>> ReadRadarCsv(const std::filesystem::path& path) {

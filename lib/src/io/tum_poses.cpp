@@ -6,8 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
+#include <memory>
 #include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "radcal/io/atomic_file.hpp"
@@ -145,16 +148,29 @@ Result<Matrix6d> WritableCovariance(const Matrix6d& covariance) {
 
 }  // namespace
 
-Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view source_name) {
+// A pose is complete only when the line after it is known not to be its covariance line, so the
+// reader keeps the last parsed pose in `pending` and hands it out when the next pose line (or the
+// end of the file) is read.
+struct TumPoseReader::State {
+  State(std::istream& in, std::string name) : reader(in), source_name(std::move(name)) {}
+
+  std::unique_ptr<std::ifstream> file;  // set when the reader opened the file itself
+  internal::LineReader reader;
+  std::string source_name;
+  std::vector<std::string_view> fields;
+  std::optional<StampedPose> pending;
+  std::optional<Timestamp> last_stamp;  // of the last pose accepted, pending or returned
+  std::size_t previous_line = 0;        // of that pose
+  bool previous_line_is_pose = false;   // the line directly above is that pose's
+  std::uint32_t segment = 0;            // of the last marker; 0 before the first
+
+  Result<std::optional<StampedPose>> Next();
+};
+
+Result<std::optional<StampedPose>> TumPoseReader::State::Next() {
   constexpr const char* kFieldNames[kTumFieldCount] = {"timestamp", "tx", "ty", "tz",
                                                        "qx",        "qy", "qz", "qw"};
-  std::vector<StampedPose> poses;
-  std::vector<std::string_view> fields;
-  internal::LineReader reader(in);
   std::string_view line;
-  std::size_t previous_line = 0;       // of the last pose
-  bool previous_line_is_pose = false;  // the line directly above is that pose's
-  std::uint32_t segment = 0;           // of the last marker; 0 before the first
   while (reader.Next(&line)) {
     const std::size_t line_number = reader.line_number();
     const auto fail = [&](std::string_view message) {
@@ -172,12 +188,12 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
         if (!id.ok()) return fail(id.error().message);
         segment = *id;
       } else if (fields[0] == kCovarianceWord) {
-        if (poses.empty()) {
+        if (!pending) {
           return fail(
               "expected a covariance line directly after the pose line it belongs to, found "
               "one before any pose");
         }
-        if (poses.back().covariance) {
+        if (pending->covariance) {
           return fail(
               "expected one covariance line per pose, found a second one for the pose on line " +
               std::to_string(previous_line));
@@ -190,10 +206,11 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
         }
         Result<Matrix6d> covariance = ParseCovariance(fields);
         if (!covariance.ok()) return fail(covariance.error().message);
-        poses.back().covariance = *covariance;
+        pending->covariance = *covariance;
       }
       continue;
     }
+    previous_line_is_pose = false;
     internal::SplitOnBlanks(line, &fields);
     if (fields.size() != kTumFieldCount) {
       return fail("expected 8 fields (timestamp tx ty tz qx qy qz qw), found " +
@@ -221,20 +238,60 @@ Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view
     }
     if (std::abs(squared_norm - 1.0) > kAlreadyUnitTolerance) pose.q_world_body.normalize();
 
-    if (!poses.empty() && pose.stamp <= poses.back().stamp) {
-      const bool duplicate = pose.stamp == poses.back().stamp;
-      return fail(std::string("expected a timestamp after ") +
-                  FormatDecimalSeconds(poses.back().stamp) + " (line " +
-                  std::to_string(previous_line) + "), found " +
+    if (last_stamp && pose.stamp <= *last_stamp) {
+      const bool duplicate = pose.stamp == *last_stamp;
+      return fail(std::string("expected a timestamp after ") + FormatDecimalSeconds(*last_stamp) +
+                  " (line " + std::to_string(previous_line) + "), found " +
                   (duplicate ? "the same time " : "the earlier time ") +
                   FormatDecimalSeconds(pose.stamp) + "; timestamps must strictly increase");
     }
-    poses.push_back(pose);
+    std::optional<StampedPose> complete = std::move(pending);
+    pending = pose;
+    last_stamp = pose.stamp;
     previous_line = line_number;
     previous_line_is_pose = true;
+    if (complete) return complete;
   }
   if (reader.failed()) return internal::ReadErrorAfter(source_name, reader.line_number());
-  return poses;
+  std::optional<StampedPose> last = std::move(pending);
+  pending.reset();
+  return last;
+}
+
+TumPoseReader::TumPoseReader(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+TumPoseReader::TumPoseReader(std::istream& in, std::string_view source_name)
+    : state_(std::make_unique<State>(in, std::string(source_name))) {}
+
+TumPoseReader::TumPoseReader(TumPoseReader&&) noexcept = default;
+TumPoseReader& TumPoseReader::operator=(TumPoseReader&&) noexcept = default;
+TumPoseReader::~TumPoseReader() = default;
+
+Result<TumPoseReader> TumPoseReader::Open(const std::filesystem::path& path) {
+  Result<std::ifstream> opened = internal::OpenForReading(path);
+  if (!opened.ok()) return opened.error();
+  auto file = std::make_unique<std::ifstream>(std::move(*opened));
+  auto state = std::make_unique<State>(*file, path.string());
+  state->file = std::move(file);
+  return TumPoseReader(std::move(state));
+}
+
+Result<std::optional<StampedPose>> TumPoseReader::Next() {
+  if (state_->reader.failed()) {
+    return Error{ErrorCode::kIoError, state_->source_name + ": reading ended at a read error"};
+  }
+  return state_->Next();
+}
+
+Result<std::vector<StampedPose>> ReadTumPoses(std::istream& in, std::string_view source_name) {
+  TumPoseReader reader(in, source_name);
+  std::vector<StampedPose> poses;
+  while (true) {
+    Result<std::optional<StampedPose>> next = reader.Next();
+    if (!next.ok()) return next.error();
+    if (!*next) return poses;
+    poses.push_back(std::move(**next));
+  }
 }
 
 Result<std::vector<StampedPose>> ReadTumPoses(const std::filesystem::path& path) {

@@ -40,6 +40,8 @@
 #include <cstddef>
 #include <filesystem>
 #include <istream>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -87,6 +89,30 @@ struct CandumpLog {
   std::vector<Error> line_errors;
   /// Blank lines and lines not beginning with '(' (comments for canplayer), skipped.
   std::size_t comment_lines = 0;
+};
+
+/// Reads a candump log line by line, so that a recording of hours never sits in memory. Comment
+/// lines are skipped and counted; a bad line is returned by Next() as an error naming its line, and
+/// the next call goes on after it. A read error ends reading.
+class CandumpReader {
+ public:
+  /// Errors: kNotFound / kIoError.
+  static Result<CandumpReader> Open(const std::filesystem::path& path);
+  /// Reads from a stream the caller keeps alive.
+  CandumpReader(std::istream& in, std::string_view source_name);
+
+  CandumpReader(CandumpReader&&) noexcept;
+  CandumpReader& operator=(CandumpReader&&) noexcept;
+  ~CandumpReader();
+
+  /// The next record, std::nullopt at the end of the input, or the problem of the next bad line.
+  Result<std::optional<CandumpRecord>> Next();
+  std::size_t comment_lines() const;
+
+ private:
+  struct State;
+  explicit CandumpReader(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
 };
 
 /// Reads a candump log file. The Result fails for an unreadable file, and in kStrict mode also

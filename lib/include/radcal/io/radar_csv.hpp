@@ -24,6 +24,8 @@
 
 #include <filesystem>
 #include <istream>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -37,6 +39,31 @@ namespace radcal::io {
 /// The header line, without line terminator.
 inline constexpr std::string_view kRadarCsvHeader =
     "timestamp_s,frame,x,y,z,doppler,snr_db,noise_db";
+
+/// Reads a radar CSV file frame by frame, so that a recording of hours never sits in memory. Each
+/// problem is returned by Next() as ReadRadarCsv would report it; a caller that stops there is as
+/// strict as ReadRadarCsv, one that calls Next() again goes on after the bad row (which is
+/// dropped), as a replay that must survive a damaged line does. A wrong header or a read error ends
+/// reading.
+class RadarCsvReader {
+ public:
+  /// Opens the file and checks its header. Errors: kNotFound / kIoError, kParseError.
+  static Result<RadarCsvReader> Open(const std::filesystem::path& path);
+  /// Reads from a stream the caller keeps alive; the header is checked by the first Next().
+  RadarCsvReader(std::istream& in, std::string_view source_name);
+
+  RadarCsvReader(RadarCsvReader&&) noexcept;
+  RadarCsvReader& operator=(RadarCsvReader&&) noexcept;
+  ~RadarCsvReader();
+
+  /// The next frame, std::nullopt at the end of the file, or the first error.
+  Result<std::optional<RadarFrame>> Next();
+
+ private:
+  struct State;
+  explicit RadarCsvReader(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
 
 /// Reads a radar CSV file. Errors: kNotFound / kIoError for the file, kParseError for its contents.
 Result<std::vector<RadarFrame>> ReadRadarCsv(const std::filesystem::path& path);

@@ -59,6 +59,8 @@
 
 #include <filesystem>
 #include <istream>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -68,6 +70,32 @@
 #include "radcal/core/stamped_pose.hpp"
 
 namespace radcal::io {
+
+/// Reads a TUM file pose by pose, so that a recording of hours never sits in memory. Each problem
+/// is returned by Next() as ReadTumPoses would report it; a caller that stops there is as strict as
+/// ReadTumPoses, one that calls Next() again goes on after the bad line (a bad pose line is
+/// dropped, and a later pose must still be later than the last good one), as a replay that must
+/// survive a damaged line does. A read error ends reading.
+class TumPoseReader {
+ public:
+  /// Errors: kNotFound / kIoError.
+  static Result<TumPoseReader> Open(const std::filesystem::path& path);
+  /// Reads from a stream the caller keeps alive.
+  TumPoseReader(std::istream& in, std::string_view source_name);
+
+  TumPoseReader(TumPoseReader&&) noexcept;
+  TumPoseReader& operator=(TumPoseReader&&) noexcept;
+  ~TumPoseReader();
+
+  /// The next pose (with its covariance line, when one follows it), std::nullopt at the end of
+  /// the file, or the first problem since the last call.
+  Result<std::optional<StampedPose>> Next();
+
+ private:
+  struct State;
+  explicit TumPoseReader(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
 
 /// Reads a TUM file. Errors: kNotFound / kIoError for the file, kParseError for its contents.
 Result<std::vector<StampedPose>> ReadTumPoses(const std::filesystem::path& path);

@@ -1,8 +1,9 @@
 // RadarLog: every recorded radar format replayed as one stream of radcal::RadarFrame.
 //
 // A user or a test hands over a file; the replay finds its format (or is told it), runs the same
-// decoder the live driver runs, and delivers frames in file order through a callback, so hours of
-// recording never need to sit in memory. The formats:
+// decoder the live driver runs, and delivers frames in file order through a callback. Every format
+// but rosbag is read as a stream (a bag's radar scans are collected first), so hours of recording
+// never sit in memory. The formats:
 //   csv        radar detection CSV (lib/include/radcal/io/radar_csv.hpp)
 //   ti-uart    raw UART bytes of a TI mmWave device, out-of-box demo framing (SDK 1.x-3.x) or the
 //              3-D People Counting framing, told apart by which decodes the start of the file
@@ -19,6 +20,7 @@
 // camera on a common clock.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -66,6 +68,10 @@ struct RadarLogOptions {
   bool refine_host_stamps = true;
   /// candump: the CAN IDs of the TI scheme and the sensor offset.
   can::TiCanOptions ti_can;
+  /// When set, the replay checks it between frames (csv, candump) or reads (ti-uart) and ends
+  /// early, with the summary of what it delivered, once it is true: a daemon's shutdown does not
+  /// wait for the rest of an hour of log.
+  const std::atomic<bool>* stop_requested = nullptr;
 
   bool IsValid(std::string* error) const;
 };
@@ -83,7 +89,9 @@ struct RadarLogSummary {
   std::uint64_t frame_number_gaps = 0;
   std::uint64_t missing_frames = 0;
   std::uint64_t garbage_bytes = 0;
-  std::uint64_t bad_records = 0;  // candump lines / bag messages that could not be read
+  std::uint64_t bad_records = 0;  // csv rows / candump lines / bag messages that could not be read
+  /// The message of the first bad record ("file:line: expected ..."), empty when there was none.
+  std::string first_bad_record;
   std::set<std::uint32_t> tlv_types_seen;
   /// Error counters by name, for everything above and format-specific ones.
   std::map<std::string, std::uint64_t> counters;
