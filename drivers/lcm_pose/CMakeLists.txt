@@ -44,5 +44,5 @@ add_library(radcal_lcm_pose STATIC
   src/pose_validator.cpp)
 target_include_directories(radcal_lcm_pose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(radcal_lcm_pose
-  PUBLIC radcal_core radcal_serial radcal_lcm_types PkgConfig::LCM Eigen3::Eigen Threads::Threads
+  PUBLIC radcal_core radcal_platform radcal_lcm_types PkgConfig::LCM Eigen3::Eigen Threads::Threads
   PRIVATE spdlog::spdlog radcal_compile_options)

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "camera_capture_test_support.hpp"
-#include "radcal/serial/serial_byte_source.hpp"
+#include "radcal/platform/clock.hpp"
 #include "temp_folder.hpp"
 
 namespace radcal::camera_capture {
@@ -122,11 +122,11 @@ TEST(VideoCaptureGrabberTest, GStreamerTestPipelineDeliversHostStampedFrames) {
   options.target = "videotestsrc num-buffers=" + std::to_string(kBuffers) +
                    " ! video/x-raw,width=80,height=60,framerate=30/1 ! videoconvert ! appsink";
   options.pipeline_end_is_loss = false;  // a finite test pipeline
-  const Timestamp before = serial::MonotonicNow();
+  const Timestamp before = platform::MonotonicNow();
   auto capture = StartCapture(MakeVideoCaptureGrabber(options), OfflineOptions());
   ASSERT_TRUE(capture);
   const std::vector<CapturedFrame> frames = DrainAll(*capture);
-  const Timestamp after = serial::MonotonicNow();
+  const Timestamp after = platform::MonotonicNow();
   ASSERT_EQ(frames.size(), static_cast<std::size_t>(kBuffers)) << "frames from the pipeline";
   for (std::size_t i = 0; i < frames.size(); ++i) {
     EXPECT_EQ(frames[i].stamp_source, StampSource::kHostMonotonic);
@@ -162,7 +162,7 @@ class FakeV4l2Backend final : public VideoBackend {
     std::this_thread::sleep_for(2ms);  // a 500 Hz camera
     if (!open_ || !fs::exists(node_)) return false;
     // The driver stamped the frame 3 ms ago, in whole microseconds like a timeval.
-    driver_us_ = (serial::MonotonicNow().ns() - 3'000'000) / 1000;
+    driver_us_ = (platform::MonotonicNow().ns() - 3'000'000) / 1000;
     ++frames_;
     return true;
   }
@@ -211,7 +211,7 @@ TEST(VideoCaptureGrabberTest, V4l2IndexNamesTheDeviceNode) {
   VideoCaptureGrabberOptions options;
   options.kind = VideoSourceKind::kV4l2Device;
   options.target = "3";
-  VideoCaptureGrabber grabber(options, MakeOpenCvVideoBackend(), serial::MonotonicNow);
+  VideoCaptureGrabber grabber(options, MakeOpenCvVideoBackend(), platform::MonotonicNow);
   EXPECT_EQ(grabber.resolved_target(), "/dev/video3");
   EXPECT_EQ(grabber.Describe(), "V4L2 device /dev/video3");
   EXPECT_TRUE(grabber.stamps_on_host_clock());
@@ -230,7 +230,7 @@ TEST(VideoCaptureGrabberTest, V4l2DriverStampsAreUsedExactly) {
   std::ofstream(node).put('\0');
   auto backend = std::make_unique<FakeV4l2Backend>(node, FakeV4l2Backend::DriverClock::kMonotonic);
   FakeV4l2Backend* fake = backend.get();
-  VideoCaptureGrabber grabber(V4l2Options(node), std::move(backend), serial::MonotonicNow);
+  VideoCaptureGrabber grabber(V4l2Options(node), std::move(backend), platform::MonotonicNow);
   ASSERT_TRUE(grabber.Open().ok());
   EXPECT_EQ(fake->opened_target(), node.string());
   for (int i = 0; i < 5; ++i) {
@@ -250,11 +250,11 @@ TEST(VideoCaptureGrabberTest, V4l2WithoutPlausibleDriverStampsFallsBackToHostTim
   for (const auto clock :
        {FakeV4l2Backend::DriverClock::kNone, FakeV4l2Backend::DriverClock::kEpoch}) {
     VideoCaptureGrabber grabber(V4l2Options(node), std::make_unique<FakeV4l2Backend>(node, clock),
-                                serial::MonotonicNow);
+                                platform::MonotonicNow);
     ASSERT_TRUE(grabber.Open().ok());
-    const Timestamp before = serial::MonotonicNow();
+    const Timestamp before = platform::MonotonicNow();
     const GrabOutcome outcome = grabber.Grab();
-    const Timestamp after = serial::MonotonicNow();
+    const Timestamp after = platform::MonotonicNow();
     ASSERT_EQ(outcome.status, GrabStatus::kFrame);
     EXPECT_EQ(outcome.stamp_source, StampSource::kHostMonotonic);
     EXPECT_GE(outcome.stamp, before);
@@ -275,7 +275,7 @@ TEST(VideoCaptureGrabberTest, V4l2DeviceThatIsUnpluggedAndReplugged) {
   auto grabber = std::make_unique<VideoCaptureGrabber>(
       V4l2Options(node),
       std::make_unique<FakeV4l2Backend>(node, FakeV4l2Backend::DriverClock::kMonotonic),
-      serial::MonotonicNow);
+      platform::MonotonicNow);
   CameraCaptureOptions options;
   options.initial_backoff = 5ms;
   options.max_backoff = 20ms;

@@ -46,7 +46,7 @@ Records Drain(CanTransport& transport, Duration timeout) {
 
 TEST(FakeCanTransport, ReplaysItsScriptThenEnds) {
   const Records records = SampleRecords();
-  ManualClock clock;
+  platform::ManualClock clock;
   std::vector<FakeCanTransport::Step> script = FakeCanTransport::Frames({records[0], records[1]});
   script.push_back(FakeCanTransport::Timeout());
   script.push_back(FakeCanTransport::Fail({ErrorCode::kIoError, "can0 went down"}));
@@ -136,7 +136,7 @@ Records RecordsAt(const std::vector<std::int64_t>& offsets_ms) {
 
 TEST(CandumpLogTransport, RecordedPaceDeliversEachFrameWhenDue) {
   const Records records = RecordsAt({0, 30, 30, 250, 240});
-  ManualClock clock(Timestamp(7'000'000'000));
+  platform::ManualClock clock(Timestamp(7'000'000'000));
   CandumpReplayOptions options;
   options.pace = ReplayPace::kRecorded;
   CandumpLogTransport transport(records, options, &clock);
@@ -165,7 +165,7 @@ TEST(CandumpLogTransport, RecordedPaceDeliversEachFrameWhenDue) {
 }
 
 TEST(CandumpLogTransport, SpeedFactorScalesThePace) {
-  ManualClock clock;
+  platform::ManualClock clock;
   CandumpReplayOptions options;
   options.pace = ReplayPace::kRecorded;
   options.speed = 4.0;

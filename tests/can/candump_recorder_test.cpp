@@ -82,7 +82,7 @@ TEST(RecordCandump, RecordThenReplayGivesTheSameFrames) {
 TEST(RecordCandump, StopsWhenTheDurationHasPassed) {
   testing::TempFolder folder;
   const Records records = SampleRecords();
-  ManualClock clock;
+  platform::ManualClock clock;
   std::vector<FakeCanTransport::Step> script = {FakeCanTransport::Frame(records[0])};
   for (int i = 0; i < 100; ++i) script.push_back(FakeCanTransport::Timeout());
   script.push_back(FakeCanTransport::Frame(records[1]));  // after the end: never read

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "radcal/lcm_pose/pose_publisher.hpp"
-#include "radcal/serial/serial_byte_source.hpp"
+#include "radcal/platform/clock.hpp"
 #include "temp_folder.hpp"
 
 namespace radcal::lcm_pose {
@@ -86,7 +86,7 @@ TEST(PoseSubscriber, MemqRoundTripWithCovarianceAndSegments) {
   for (int i = 0; i < 10; ++i) sent.push_back(GoodMessage(50 + 100 * i, 3));
   for (std::size_t i = 0; i < sent.size(); i += 2)
     sent[i].covariance = Covariance(static_cast<double>(i));
-  const Timestamp before = serial::MonotonicNow();
+  const Timestamp before = platform::MonotonicNow();
   for (const PoseMessage& message : sent) ASSERT_TRUE(PublishPose(*bus, kChannel, message).ok());
 
   for (const PoseMessage& message : sent) {

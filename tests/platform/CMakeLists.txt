@@ -1,1 +1,3 @@
-radcal_add_test(radcal_platform_test SOURCES bounded_queue_test.cpp LIBS radcal_platform)
+radcal_add_test(radcal_platform_test
+  SOURCES bounded_queue_test.cpp clock_test.cpp stop_signal_test.cpp
+  LIBS radcal_platform)

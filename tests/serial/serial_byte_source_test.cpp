@@ -49,9 +49,9 @@ SerialByteSourceOptions FastOptions(const std::string& path) {
   return options;
 }
 
-std::unique_ptr<SerialByteSource> MakeSource(const SerialByteSourceOptions& options,
-                                             Received& received,
-                                             SerialByteSource::Clock clock = MonotonicNow) {
+std::unique_ptr<SerialByteSource> MakeSource(
+    const SerialByteSourceOptions& options, Received& received,
+    SerialByteSource::Clock clock = platform::MonotonicNow) {
   Result<std::unique_ptr<SerialByteSource>> source =
       SerialByteSource::Create(options, received.Sink(), std::move(clock));
   EXPECT_TRUE(source.ok()) << source.error().ToString();
@@ -160,9 +160,9 @@ TEST(SerialByteSource, DeliversRandomPayloadExactlyAndInOrderAt921600) {
 
   std::mt19937 rng(20250314);
   const std::vector<std::uint8_t> payload = testing::RandomBytes(384 * 1024, rng);
-  const Timestamp before = MonotonicNow();
+  const Timestamp before = platform::MonotonicNow();
   const bool complete = SendWhilePolling(*source, received, pty.master(), payload, 4096, 7);
-  const Timestamp after = MonotonicNow();
+  const Timestamp after = platform::MonotonicNow();
   ASSERT_TRUE(complete) << "received " << received.bytes.size() << " of " << payload.size();
   ASSERT_EQ(received.bytes.size(), payload.size());
   EXPECT_TRUE(received.bytes == payload) << "bytes differ";

@@ -126,7 +126,7 @@ TEST(SerialPort, RaisedStopEndsWaitAtOnceEvenWithBytesQueued) {
   ASSERT_TRUE(pty.ok());
   Result<SerialPort> port = SerialPort::Open(pty.slave_path(), SerialPortOptions{});
   ASSERT_TRUE(port.ok()) << port.error().ToString();
-  Result<StopSignal> stop = StopSignal::Create();
+  Result<platform::StopSignal> stop = platform::StopSignal::Create();
   ASSERT_TRUE(stop.ok());
   stop->Raise();
   const std::uint8_t byte = 0xA5;

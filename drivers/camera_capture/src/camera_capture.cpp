@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
-#include "radcal/serial/serial_byte_source.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::camera_capture {
 namespace {
@@ -86,7 +86,7 @@ CameraCapture::CameraCapture(std::unique_ptr<FrameGrabber> grabber, CameraCaptur
       queue_(options_.queue_capacity, options_.overflow),
       backoff_(options_.initial_backoff),
       last_delivery_(SteadyClock::now()) {
-  if (!options_.clock) options_.clock = serial::MonotonicNow;
+  if (!options_.clock) options_.clock = platform::MonotonicNow;
   thread_ = std::jthread([this](std::stop_token stop) { Run(std::move(stop)); });
 }
 

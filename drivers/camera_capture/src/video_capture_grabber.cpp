@@ -5,10 +5,11 @@
 #include <cmath>
 #include <filesystem>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <system_error>
 #include <utility>
 
-#include "radcal/serial/serial_byte_source.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::camera_capture {
 namespace {
@@ -178,7 +179,7 @@ GrabOutcome VideoCaptureGrabber::Grab() {
 
 std::unique_ptr<FrameGrabber> MakeVideoCaptureGrabber(VideoCaptureGrabberOptions options) {
   return std::make_unique<VideoCaptureGrabber>(std::move(options), MakeOpenCvVideoBackend(),
-                                               serial::MonotonicNow);
+                                               platform::MonotonicNow);
 }
 
 }  // namespace radcal::camera_capture

@@ -18,7 +18,8 @@ bool CandumpReplayOptions::IsValid(std::string* why) const {
 }
 
 CandumpLogTransport::CandumpLogTransport(std::vector<io::CandumpRecord> records,
-                                         const CandumpReplayOptions& options, Clock* clock)
+                                         const CandumpReplayOptions& options,
+                                         platform::Clock* clock)
     : records_(std::move(records)),
       options_(options),
       clock_(clock != nullptr ? clock : &steady_clock_) {
@@ -26,7 +27,8 @@ CandumpLogTransport::CandumpLogTransport(std::vector<io::CandumpRecord> records,
 }
 
 Result<std::unique_ptr<CandumpLogTransport>> CandumpLogTransport::Open(
-    const std::filesystem::path& path, const CandumpReplayOptions& options, Clock* clock) {
+    const std::filesystem::path& path, const CandumpReplayOptions& options,
+    platform::Clock* clock) {
   if (std::string why; !options.IsValid(&why)) {
     return Error{ErrorCode::kInvalidArgument, "candump replay of " + path.string() + ": " + why};
   }

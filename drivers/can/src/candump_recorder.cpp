@@ -32,10 +32,10 @@ const char* ToString(RecordingEnd end) {
 
 Result<CandumpRecording> RecordCandump(CanTransport& transport, const std::filesystem::path& path,
                                        const CandumpRecorderOptions& options,
-                                       const std::atomic<bool>* stop, Clock* clock) {
+                                       const std::atomic<bool>* stop, platform::Clock* clock) {
   assert(options.IsValid());
-  SteadyClock steady_clock;
-  Clock& time = clock != nullptr ? *clock : steady_clock;
+  platform::SteadyClock steady_clock;
+  platform::Clock& time = clock != nullptr ? *clock : steady_clock;
   Result<std::unique_ptr<CandumpLogWriter>> writer = CandumpLogWriter::Create(path);
   if (!writer.ok()) return writer.error();
 

@@ -30,7 +30,7 @@ std::vector<FakeCanTransport::Step> FakeCanTransport::Frames(
   return steps;
 }
 
-FakeCanTransport::FakeCanTransport(std::vector<Step> script, ManualClock* clock)
+FakeCanTransport::FakeCanTransport(std::vector<Step> script, platform::ManualClock* clock)
     : script_(std::move(script)), clock_(clock) {}
 
 Result<CanReception> FakeCanTransport::Receive(Duration timeout) {

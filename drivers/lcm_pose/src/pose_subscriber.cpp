@@ -10,7 +10,7 @@
 #include <utility>
 #include <variant>
 
-#include "radcal/serial/serial_byte_source.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::lcm_pose {
 
@@ -55,7 +55,7 @@ Result<std::unique_ptr<PoseSubscriber>> PoseSubscriber::Start(std::shared_ptr<Lc
   if (!options.IsValid(&why)) {
     return Error{ErrorCode::kInvalidArgument, "LCM pose subscriber options: " + why};
   }
-  Result<serial::StopSignal> stop = serial::StopSignal::Create();
+  Result<platform::StopSignal> stop = platform::StopSignal::Create();
   if (!stop.ok()) return stop.error();
   if (!bus->ClaimHandler()) {
     return Error{ErrorCode::kFailedPrecondition,
@@ -71,7 +71,7 @@ Result<std::unique_ptr<PoseSubscriber>> PoseSubscriber::Start(std::shared_ptr<Lc
 }
 
 PoseSubscriber::PoseSubscriber(std::shared_ptr<LcmBus> bus, PoseSubscriberOptions options,
-                               serial::StopSignal stop)
+                               platform::StopSignal stop)
     : bus_(std::move(bus)),
       options_(std::move(options)),
       stop_(std::move(stop)),
@@ -142,7 +142,7 @@ void PoseSubscriber::OnLcmMessage(const lcm_recv_buf_t* rbuf, const char* /*chan
 }
 
 void PoseSubscriber::HandleMessage(const void* data, std::size_t size) {
-  const Timestamp received = serial::MonotonicNow();
+  const Timestamp received = platform::MonotonicNow();
   // Reject() and Deliver() count the message as received together with its outcome, so stats()
   // never sees one without the other.
   Result<PoseMessage> message = DecodePoseMessage(data, size);

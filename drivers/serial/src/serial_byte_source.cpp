@@ -7,7 +7,7 @@
 #include <cmath>
 #include <utility>
 
-#include "ppoll_timeout.hpp"
+#include "radcal/platform/ppoll_timeout.hpp"
 
 namespace radcal::serial {
 namespace {
@@ -19,13 +19,6 @@ double Milliseconds(Duration d) {
 }
 
 }  // namespace
-
-Timestamp MonotonicNow() {
-  timespec ts{};
-  // CLOCK_MONOTONIC cannot fail on Linux with a valid timespec pointer.
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return Timestamp(static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec);
-}
 
 bool SerialByteSourceOptions::IsValid(std::string* error) const {
   std::string reasons;
@@ -67,14 +60,14 @@ Result<std::unique_ptr<SerialByteSource>> SerialByteSource::Create(SerialByteSou
   if (!options.IsValid(&why)) {
     return Error{ErrorCode::kInvalidArgument, "serial source options: " + why};
   }
-  Result<StopSignal> stop = StopSignal::Create();
+  Result<platform::StopSignal> stop = platform::StopSignal::Create();
   if (!stop) return stop.error();
   return std::unique_ptr<SerialByteSource>(new SerialByteSource(
       std::move(options), std::move(sink), std::move(clock), std::move(stop).value()));
 }
 
 SerialByteSource::SerialByteSource(SerialByteSourceOptions options, Sink sink, Clock clock,
-                                   StopSignal stop)
+                                   platform::StopSignal stop)
     : options_(std::move(options)),
       sink_(std::move(sink)),
       clock_(std::move(clock)),
@@ -88,7 +81,7 @@ SerialByteSource::~SerialByteSource() = default;
 
 SourceEvent SerialByteSource::Poll(Duration timeout) {
   assert(timeout >= Duration(0));
-  const auto deadline = DeadlineAfter(timeout);
+  const auto deadline = platform::DeadlineAfter(timeout);
   // Each pass either returns or sleeps until the next open attempt or the deadline, whichever
   // comes first, so the loop ends by the deadline.
   for (;;) {

@@ -13,7 +13,7 @@
 #include <system_error>
 #include <utility>
 
-#include "ppoll_timeout.hpp"
+#include "radcal/platform/ppoll_timeout.hpp"
 
 namespace radcal::serial {
 namespace {
@@ -184,14 +184,14 @@ SerialPort::~SerialPort() {
   ::close(fd_);
 }
 
-Result<WaitResult> SerialPort::Wait(Duration timeout, const StopSignal* stop) const {
+Result<WaitResult> SerialPort::Wait(Duration timeout, const platform::StopSignal* stop) const {
   assert(fd_ >= 0);
   assert(timeout >= Duration(0));
-  const auto deadline = DeadlineAfter(timeout);
+  const auto deadline = platform::DeadlineAfter(timeout);
   for (;;) {
     // A negative descriptor is ignored by ppoll: without a stop signal the second slot is unused.
     pollfd fds[2] = {{fd_, POLLIN, 0}, {stop != nullptr ? stop->fd() : -1, POLLIN, 0}};
-    const timespec ts = PpollTimeout(deadline);
+    const timespec ts = platform::PpollTimeout(deadline);
     const int n = ::ppoll(fds, 2, &ts, nullptr);
     if (n < 0) {
       const int err = errno;

@@ -69,7 +69,7 @@ struct CameraCaptureOptions {
   /// Damage logging: every one of the first n of each kind, then every nth-th; both >= 1.
   std::uint64_t log_first_n_problems = 10;
   std::uint64_t log_every_nth_problem = 100;
-  /// Host clock for frame ages; radcal::serial::MonotonicNow when empty.
+  /// Host clock for frame ages; radcal::platform::MonotonicNow when empty.
   HostClock clock;
 
   /// False, with every violated condition in *error (if not null).

@@ -2,7 +2,7 @@
 //
 // The calibration compares camera egomotion with radar ego-velocity over time, so a frame's stamp
 // must live on the same clock as the radar frames it is compared with. A live radar frame is
-// stamped with host CLOCK_MONOTONIC at arrival (radcal::serial::MonotonicNow, optionally refined
+// stamped with host CLOCK_MONOTONIC at arrival (radcal::platform::MonotonicNow, optionally refined
 // from the sensor's cycle counter); live camera frames use the same clock, so the two meet without
 // any further mapping:
 //   kDriver         the source's own stamp. For a V4L2 device that is the kernel's buffer

@@ -22,7 +22,7 @@
 
 namespace radcal::camera_capture {
 
-/// The host clock of live stamps; radcal::serial::MonotonicNow unless a test injects another.
+/// The host clock of live stamps; radcal::platform::MonotonicNow unless a test injects another.
 using HostClock = std::function<Timestamp()>;
 
 enum class GrabStatus { kFrame, kCorrupt, kMissing, kMalformed, kEndOfStream, kLost };

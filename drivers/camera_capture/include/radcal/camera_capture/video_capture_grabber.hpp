@@ -84,7 +84,7 @@ class VideoCaptureGrabber final : public FrameGrabber {
   std::uint64_t rejected_driver_stamps_ = 0;
 };
 
-/// A grabber on the real cv::VideoCapture, stamping with radcal::serial::MonotonicNow.
+/// A grabber on the real cv::VideoCapture, stamping with radcal::platform::MonotonicNow.
 std::unique_ptr<FrameGrabber> MakeVideoCaptureGrabber(VideoCaptureGrabberOptions options);
 
 }  // namespace radcal::camera_capture

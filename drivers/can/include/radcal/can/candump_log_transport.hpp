@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "radcal/can/can_transport.hpp"
-#include "radcal/can/clock.hpp"
 #include "radcal/core/result.hpp"
 #include "radcal/io/candump.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::can {
 
@@ -38,13 +38,13 @@ class CandumpLogTransport final : public CanTransport {
  public:
   /// `options` must be valid (asserted). `clock` (if not null) must outlive the transport.
   CandumpLogTransport(std::vector<io::CandumpRecord> records, const CandumpReplayOptions& options,
-                      Clock* clock = nullptr);
+                      platform::Clock* clock = nullptr);
 
   /// Reads a log with io::ReadCandumpLog (bad lines are collected, not fatal: see line_errors()).
   /// Errors: those of ReadCandumpLog (unreadable file), kInvalidArgument for invalid options.
   static Result<std::unique_ptr<CandumpLogTransport>> Open(const std::filesystem::path& path,
                                                            const CandumpReplayOptions& options,
-                                                           Clock* clock = nullptr);
+                                                           platform::Clock* clock = nullptr);
 
   Result<CanReception> Receive(Duration timeout) override;
 
@@ -57,8 +57,8 @@ class CandumpLogTransport final : public CanTransport {
  private:
   std::vector<io::CandumpRecord> records_;
   CandumpReplayOptions options_;
-  SteadyClock steady_clock_;
-  Clock* clock_;
+  platform::SteadyClock steady_clock_;
+  platform::Clock* clock_;
   std::size_t next_ = 0;
   Timestamp replay_start_;  // clock time at which the first record was delivered
   std::vector<Error> line_errors_;

@@ -15,8 +15,8 @@
 #include <string>
 
 #include "radcal/can/can_transport.hpp"
-#include "radcal/can/clock.hpp"
 #include "radcal/core/result.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::can {
 
@@ -49,6 +49,6 @@ struct CandumpRecording {
 Result<CandumpRecording> RecordCandump(CanTransport& transport, const std::filesystem::path& path,
                                        const CandumpRecorderOptions& options,
                                        const std::atomic<bool>* stop = nullptr,
-                                       Clock* clock = nullptr);
+                                       platform::Clock* clock = nullptr);
 
 }  // namespace radcal::can

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "radcal/can/can_transport.hpp"
-#include "radcal/can/clock.hpp"
+#include "radcal/platform/clock.hpp"
 
 namespace radcal::can {
 
@@ -29,7 +29,7 @@ class FakeCanTransport final : public CanTransport {
   /// One kFrame step per record.
   static std::vector<Step> Frames(const std::vector<io::CandumpRecord>& records);
 
-  explicit FakeCanTransport(std::vector<Step> script, ManualClock* clock = nullptr);
+  explicit FakeCanTransport(std::vector<Step> script, platform::ManualClock* clock = nullptr);
 
   Result<CanReception> Receive(Duration timeout) override;
 
@@ -39,7 +39,7 @@ class FakeCanTransport final : public CanTransport {
  private:
   std::vector<Step> script_;
   std::size_t next_ = 0;
-  ManualClock* clock_;
+  platform::ManualClock* clock_;
 };
 
 }  // namespace radcal::can

@@ -46,7 +46,7 @@
 #include "radcal/core/time.hpp"
 #include "radcal/lcm_pose/lcm_bus.hpp"
 #include "radcal/lcm_pose/pose_validator.hpp"
-#include "radcal/serial/stop_signal.hpp"
+#include "radcal/platform/stop_signal.hpp"
 
 namespace radcal::lcm_pose {
 
@@ -123,7 +123,7 @@ class PoseSubscriber {
 
  private:
   PoseSubscriber(std::shared_ptr<LcmBus> bus, PoseSubscriberOptions options,
-                 serial::StopSignal stop);
+                 platform::StopSignal stop);
 
   static void OnLcmMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   void HandleMessage(const void* data, std::size_t size);
@@ -133,7 +133,7 @@ class PoseSubscriber {
 
   std::shared_ptr<LcmBus> bus_;
   PoseSubscriberOptions options_;
-  serial::StopSignal stop_;
+  platform::StopSignal stop_;
   lcm_subscription_t* subscription_ = nullptr;
 
   // Subscriber thread only.

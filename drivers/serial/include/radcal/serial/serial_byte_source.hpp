@@ -44,13 +44,11 @@
 
 #include "radcal/core/result.hpp"
 #include "radcal/core/time.hpp"
+#include "radcal/platform/clock.hpp"
+#include "radcal/platform/stop_signal.hpp"
 #include "radcal/serial/serial_port.hpp"
-#include "radcal/serial/stop_signal.hpp"
 
 namespace radcal::serial {
-
-/// CLOCK_MONOTONIC now: the default arrival clock (never jumps with NTP or the user).
-Timestamp MonotonicNow();
 
 struct SerialByteSourceOptions {
   /// Device node or udev symlink, e.g. /dev/ttyUSB0 or /dev/serial/by-id/usb-...-if01-port0.
@@ -103,7 +101,8 @@ class SerialByteSource {
   /// Validates the options and creates the stop signal; opens nothing yet.
   /// Errors: kInvalidArgument (options, with every reason), kIoError (eventfd).
   static Result<std::unique_ptr<SerialByteSource>> Create(SerialByteSourceOptions options,
-                                                          Sink sink, Clock clock = MonotonicNow);
+                                                          Sink sink,
+                                                          Clock clock = platform::MonotonicNow);
 
   SerialByteSource(const SerialByteSource&) = delete;
   SerialByteSource& operator=(const SerialByteSource&) = delete;
@@ -129,7 +128,8 @@ class SerialByteSource {
   const SerialByteSourceOptions& options() const { return options_; }
 
  private:
-  SerialByteSource(SerialByteSourceOptions options, Sink sink, Clock clock, StopSignal stop);
+  SerialByteSource(SerialByteSourceOptions options, Sink sink, Clock clock,
+                   platform::StopSignal stop);
 
   SourceEvent PollConnected(std::chrono::steady_clock::time_point deadline);
   SourceEvent HandleLoss(Error error);
@@ -138,7 +138,7 @@ class SerialByteSource {
   SerialByteSourceOptions options_;
   Sink sink_;
   Clock clock_;
-  StopSignal stop_;
+  platform::StopSignal stop_;
   std::optional<SerialPort> port_;
   std::vector<std::uint8_t> buffer_;
 

@@ -37,7 +37,7 @@
 
 #include "radcal/core/result.hpp"
 #include "radcal/core/time.hpp"
-#include "radcal/serial/stop_signal.hpp"
+#include "radcal/platform/stop_signal.hpp"
 
 namespace radcal::serial {
 
@@ -61,7 +61,7 @@ struct SerialPortOptions {
 enum class WaitResult {
   kReadable,  // bytes are queued (after a hang-up: until the last of them is read)
   kTimeout,   // nothing arrived before the timeout
-  kStopped,   // the StopSignal is raised
+  kStopped,   // the platform::StopSignal is raised
 };
 
 class SerialPort {
@@ -82,7 +82,7 @@ class SerialPort {
   /// (POLLHUP/POLLERR) still yields kReadable while bytes remain queued, so none are lost.
   /// Errors: kIoError when the device hung up or failed with nothing left to read (the device
   /// vanished), or when ppoll fails.
-  Result<WaitResult> Wait(Duration timeout, const StopSignal* stop) const;
+  Result<WaitResult> Wait(Duration timeout, const platform::StopSignal* stop) const;
 
   /// Reads what is queued into `buffer` (non-empty) without blocking: the byte count, 0 when
   /// nothing is queued (with VMIN = VTIME = 0 a terminal read returns 0 rather than EAGAIN, so 0 is

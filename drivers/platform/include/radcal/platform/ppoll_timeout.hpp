@@ -9,7 +9,7 @@
 
 #include "radcal/core/time.hpp"
 
-namespace radcal::serial {
+namespace radcal::platform {
 
 /// now + timeout, with the timeout capped at a day so that Duration::max() cannot overflow.
 inline std::chrono::steady_clock::time_point DeadlineAfter(Duration timeout) {
@@ -25,4 +25,4 @@ inline timespec PpollTimeout(std::chrono::steady_clock::time_point deadline) {
                   static_cast<long>(left.count() % 1'000'000'000)};
 }
 
-}  // namespace radcal::serial
+}  // namespace radcal::platform

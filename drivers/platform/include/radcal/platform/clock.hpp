@@ -1,4 +1,9 @@
-// Clock: the time source of paced replay and of the recorder's duration, behind a seam.
+// Clocks: the host's clocks, and the time source of paced replay and of recording durations
+// behind a seam.
+//
+// Every live stamp inside radcal is host CLOCK_MONOTONIC (MonotonicNow): it never jumps with NTP or
+// the user. Sources that stamp on CLOCK_REALTIME (SocketCAN's kernel receive stamps) are mapped
+// onto it with RealtimeToMonotonic at the moment they are read.
 //
 // Pacing a replay "as recorded" and stopping a recording after N seconds both need a clock that
 // tests can control. SteadyClock is the real one (std::chrono::steady_clock, immune to wall-clock
@@ -10,7 +15,16 @@
 
 #include "radcal/core/time.hpp"
 
-namespace radcal::can {
+namespace radcal::platform {
+
+/// CLOCK_MONOTONIC now: the host's one time base for live data.
+Timestamp MonotonicNow();
+/// CLOCK_REALTIME now (Unix epoch).
+Timestamp RealtimeNow();
+/// A CLOCK_REALTIME stamp taken moments ago (a kernel receive stamp) on CLOCK_MONOTONIC: shifted by
+/// the two clocks' difference read now, so that a wall-clock step (NTP, the user) between two
+/// frames moves neither of them on the monotonic time base.
+Timestamp RealtimeToMonotonic(Timestamp realtime);
 
 class Clock {
  public:
@@ -42,4 +56,4 @@ class ManualClock final : public Clock {
   std::vector<Timestamp> sleeps_;
 };
 
-}  // namespace radcal::can
+}  // namespace radcal::platform

@@ -1,11 +1,11 @@
-#include "radcal/serial/stop_signal.hpp"
+#include "radcal/platform/stop_signal.hpp"
 
 #include <gtest/gtest.h>
 
 #include <future>
 #include <thread>
 
-namespace radcal::serial {
+namespace radcal::platform {
 namespace {
 
 using namespace std::chrono_literals;
@@ -43,4 +43,4 @@ TEST(StopSignal, LatchesAndWakesAWaitFromAnotherThread) {
 }
 
 }  // namespace
-}  // namespace radcal::serial
+}  // namespace radcal::platform

@@ -4,7 +4,7 @@
 // A reader thread spends its life blocked in poll() on a serial port. A flag alone cannot end that
 // wait early: the thread would notice it only when data arrives or the timeout expires, and a
 // quiet device (unplugged, or a radar that is not started) would delay shutdown by a whole
-// timeout. StopSignal wraps a Linux eventfd. Every wait in radcal::serial polls it next to the
+// timeout. StopSignal wraps a Linux eventfd. Every wait of the serial driver polls it next to the
 // device, and Raise() makes it readable, which ends those waits immediately. It is never cleared:
 // once raised it stays raised, so a wait that starts after Raise() also returns at once and no
 // stop request can be lost in a race with the reader entering poll().
@@ -16,7 +16,7 @@
 #include "radcal/core/result.hpp"
 #include "radcal/core/time.hpp"
 
-namespace radcal::serial {
+namespace radcal::platform {
 
 class StopSignal {
  public:
@@ -48,4 +48,4 @@ class StopSignal {
   int fd_ = -1;
 };
 
-}  // namespace radcal::serial
+}  // namespace radcal::platform

@@ -1,4 +1,4 @@
-#include "radcal/serial/stop_signal.hpp"
+#include "radcal/platform/stop_signal.hpp"
 
 #include <poll.h>
 #include <sys/eventfd.h>
@@ -10,9 +10,9 @@
 #include <system_error>
 #include <utility>
 
-#include "ppoll_timeout.hpp"
+#include "radcal/platform/ppoll_timeout.hpp"
 
-namespace radcal::serial {
+namespace radcal::platform {
 
 Result<StopSignal> StopSignal::Create() {
   const int fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -66,4 +66,4 @@ bool StopSignal::WaitFor(Duration timeout) const {
   }
 }
 
-}  // namespace radcal::serial
+}  // namespace radcal::platform
