@@ -1,0 +1,2 @@
+radcal_add_test(radcal_sources_test SOURCES recorded_sources_test.cpp LIBS radcal_sources)
+target_include_directories(radcal_sources_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
