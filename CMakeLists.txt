@@ -27,6 +27,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_subdirectory(lib)
 add_subdirectory(drivers)
 add_subdirectory(tools)
+add_subdirectory(daemon)
 
 if(RADCAL_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,10 @@
+# radcald's configuration: schema, loader, shipped files.
+radcal_add_test(radcald_config_test SOURCES config_test.cpp LIBS radcald_config yaml-cpp)
+target_include_directories(radcald_config_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The configuration's defaults held to those of the options they feed: links the libraries only
+# for their options structs.
+radcal_add_test(radcald_config_defaults_test SOURCES config_defaults_test.cpp
+                LIBS radcald_config radcal_calib radcal_radar radcal_serial radcal_can
+                     radcal_replay radcal_ti_mmwave radcal_camera_capture radcal_lcm_pose
+                     radcal_fiducial)
