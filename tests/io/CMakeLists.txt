@@ -3,6 +3,7 @@ radcal_add_test(radcal_io_test
   SOURCES atomic_file_test.cpp byte_capture_test.cpp candump_test.cpp decimal_time_test.cpp
           radar_csv_test.cpp streaming_readers_test.cpp tum_poses_test.cpp
   LIBS radcal_io)
+target_sources(radcal_io_test PRIVATE atomic_file_writer_test.cpp)
 
 # Fuzz seeds for the text readers: small valid files written at configure time (kept out of the
 # source tree), covering comments, CRLF, several frames and Unix-epoch stamps.

@@ -11,3 +11,5 @@ add_library(radcal_io STATIC
   text_input.cpp
   tum_poses.cpp)
 target_link_libraries(radcal_io PUBLIC radcal_core Eigen3::Eigen PRIVATE radcal_compile_options)
+# A file written in pieces that appears under its name only when complete.
+target_sources(radcal_io PRIVATE atomic_file_writer.cpp)
