@@ -70,5 +70,23 @@ TEST(RandomTest, RotationsAreProperAndUniform) {
   EXPECT_LT((mean / n).cwiseAbs().maxCoeff(), 5.0 * std::sqrt(1.0 / 3.0 / n));
 }
 
+TEST(RandomTest, UnitVectorsAreUnitAndUniform) {
+  Random rng(6);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d u = rng.UnitVector();
+    ASSERT_NEAR(u.norm(), 1.0, 1e-15);
+    mean += u;
+    moment += u * u.transpose();
+  }
+  // Uniform on the sphere: mean 0, second moment I / 3; each component has variance 1/3 and its
+  // square variance 1/5 - 1/9 = 4/45.
+  EXPECT_LT((mean / n).cwiseAbs().maxCoeff(), 5.0 * std::sqrt(1.0 / 3.0 / n));
+  EXPECT_LT((moment / n - Eigen::Matrix3d::Identity() / 3.0).cwiseAbs().maxCoeff(),
+            5.0 * std::sqrt(4.0 / 45.0 / n));
+}
+
 }  // namespace
 }  // namespace radcal::sim

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
+#include <numbers>
 
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
@@ -15,7 +19,26 @@ bool SamePoses(const std::vector<StampedPose>& a, const std::vector<StampedPose>
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i].stamp != b[i].stamp || a[i].q_world_body.coeffs() != b[i].q_world_body.coeffs() ||
-        a[i].p_world_body != b[i].p_world_body) {
+        a[i].p_world_body != b[i].p_world_body || a[i].covariance != b[i].covariance) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SameTruth(const RadarFrameTruth& a, const RadarFrameTruth& b) {
+  return a.t_camera_clock == b.t_camera_clock && a.v_r_mps == b.v_r_mps &&
+         a.omega_r_radps == b.omega_r_radps && a.labels == b.labels;
+}
+
+bool SameScene(const Scene& a, const Scene& b) {
+  if (a.scatterers.size() != b.scatterers.size() || a.bounds_s.min() != b.bounds_s.min() ||
+      a.bounds_s.max() != b.bounds_s.max()) {
+    return false;
+  }
+  for (std::size_t i = 0; i < a.scatterers.size(); ++i) {
+    if (a.scatterers[i].p_s_m != b.scatterers[i].p_s_m ||
+        a.scatterers[i].rcs_dbsm != b.scatterers[i].rcs_dbsm) {
       return false;
     }
   }
@@ -191,6 +214,285 @@ TEST(ScenarioTest, OptionsValidation) {
   options.mounting.kind = MountingKind::kGiven;
   options.mounting.given_T_cr.R = 2.0 * Eigen::Matrix3d::Identity();
   EXPECT_FALSE(options.IsValid(&error));
+}
+
+// The generator cut into stretches that fit neither frame period (0.37 s against 50 ms and 33 ms)
+// gives the whole scenario bit for bit, every frame in the stretch its measurement instant falls
+// in, and nothing after the end.
+TEST_P(ScenarioProfileTest, ChunksConcatenateToTheWholeScenario) {
+  ScenarioOptions options = ScenarioOptions::ForProfile(GetParam(), 46);
+  options.duration_s = 5.3;
+  options.metric = false;
+  options.radar.stamp_jitter_sigma_s = 0.0005;
+  options.camera.rotation_sigma_rad = 0.002;
+  options.camera.translation_sigma_m = 0.005;
+  if (GetParam() == TrajectoryProfile::kHandheld) {
+    options.camera.source = CameraPoseSource::kCheckerboardPnp;
+  }
+  const Scenario whole = GenerateScenario(options);
+
+  ScenarioGenerator generator(options);
+  EXPECT_EQ(generator.truth().T_cr.R, whole.truth.T_cr.R);
+  EXPECT_EQ(generator.truth().T_ws.R, whole.truth.T_ws.R);
+  EXPECT_EQ(generator.truth().T_ws.t, whole.truth.T_ws.t);
+  EXPECT_TRUE(SameScene(generator.scene(), whole.scene));
+  std::vector<RadarFrame> frames;
+  std::vector<RadarFrameTruth> truths;
+  std::vector<StampedPose> poses;
+  std::size_t without_pose = 0;
+  std::size_t chunks = 0;
+  while (!generator.done()) {
+    const double begin_s = generator.generated_until_s();
+    const ScenarioChunk chunk = generator.GenerateUntil(begin_s + 0.37);
+    ++chunks;
+    EXPECT_EQ(chunk.begin_s, begin_s);
+    EXPECT_EQ(chunk.end_s, std::min(begin_s + 0.37, options.duration_s));
+    ASSERT_EQ(chunk.radar_frames.size(), chunk.radar_truth.size());
+    const Timestamp begin = options.start + DurationFromSeconds(chunk.begin_s);
+    const Timestamp end = options.start + DurationFromSeconds(chunk.end_s);
+    // Instants in [begin_s, end_s) seconds, rounded to the nanosecond like the bounds.
+    for (const RadarFrameTruth& truth : chunk.radar_truth) {
+      EXPECT_GE(truth.t_camera_clock, begin);
+      EXPECT_LE(truth.t_camera_clock, end);
+    }
+    for (const StampedPose& pose : chunk.camera_poses) {
+      EXPECT_GE(pose.stamp, begin);
+      EXPECT_LE(pose.stamp, end);
+    }
+    frames.insert(frames.end(), chunk.radar_frames.begin(), chunk.radar_frames.end());
+    truths.insert(truths.end(), chunk.radar_truth.begin(), chunk.radar_truth.end());
+    poses.insert(poses.end(), chunk.camera_poses.begin(), chunk.camera_poses.end());
+    without_pose += chunk.camera_frames_without_pose;
+  }
+  EXPECT_EQ(chunks, 15u);
+  EXPECT_EQ(generator.generated_until_s(), options.duration_s);
+  EXPECT_EQ(frames, whole.radar_frames);
+  ASSERT_EQ(truths.size(), whole.radar_truth.size());
+  for (std::size_t k = 0; k < truths.size(); ++k) {
+    EXPECT_TRUE(SameTruth(truths[k], whole.radar_truth[k])) << "frame " << k;
+  }
+  EXPECT_TRUE(SamePoses(poses, whole.camera_poses));
+  EXPECT_EQ(without_pose, whole.camera_frames_without_pose);
+  EXPECT_GT(whole.radar_frames.size(), 100u);
+  EXPECT_GT(whole.camera_poses.size(), 100u);
+
+  const ScenarioChunk after_end = generator.GenerateUntil(options.duration_s + 1.0);
+  EXPECT_EQ(after_end.begin_s, options.duration_s);
+  EXPECT_EQ(after_end.end_s, options.duration_s);
+  EXPECT_TRUE(after_end.radar_frames.empty());
+  EXPECT_TRUE(after_end.camera_poses.empty());
+}
+
+ScenarioOptions KnockOptions(TrajectoryProfile profile) {
+  ScenarioOptions options = ScenarioOptions::ForProfile(profile, 47);
+  options.duration_s = 6.0;
+  options.radar.stamp_jitter_sigma_s = 0.0005;
+  options.knock = MountingKnock{2.5, 10.0 * std::numbers::pi / 180.0, 0.05};
+  return options;
+}
+
+// The knock draws from a stream of its own and the scene is built around the initial mounting's
+// path, so up to the knock the scenario is the unknocked one bit for bit; the camera, which the
+// knock does not move, is the same throughout.
+TEST_P(ScenarioProfileTest, BeforeTheKnockEverythingIsTheUnknockedScenario) {
+  const ScenarioOptions options = KnockOptions(GetParam());
+  ScenarioOptions unknocked_options = options;
+  unknocked_options.knock.reset();
+  const Scenario knocked = GenerateScenario(options);
+  const Scenario unknocked = GenerateScenario(unknocked_options);
+
+  ASSERT_TRUE(knocked.truth.knock.has_value());
+  EXPECT_FALSE(unknocked.truth.knock.has_value());
+  const KnockedMounting& knock = *knocked.truth.knock;
+  EXPECT_EQ(knock.t_camera_clock, options.start + std::chrono::milliseconds(2500));
+  EXPECT_EQ(knocked.truth.T_cr.R, unknocked.truth.T_cr.R);
+  EXPECT_EQ(knocked.truth.T_cr.t, unknocked.truth.T_cr.t);
+  EXPECT_EQ(knocked.truth.time_offset, unknocked.truth.time_offset);
+  EXPECT_EQ(knocked.truth.scale, unknocked.truth.scale);
+  EXPECT_EQ(knocked.truth.T_ws.R, unknocked.truth.T_ws.R);
+  EXPECT_TRUE(SameScene(knocked.scene, unknocked.scene));
+  EXPECT_TRUE(SamePoses(knocked.camera_poses, unknocked.camera_poses));
+
+  // The knock is what was asked for: 10 deg about a unit axis, 5 cm along a unit direction.
+  EXPECT_NEAR(knock.axis_c.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(knock.direction_c.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(geometry::AngularDistanceDeg<double>(knock.T_cr_after.R, knocked.truth.T_cr.R), 10.0,
+              1e-9);
+  EXPECT_LT((geometry::LogSO3<double>(knock.T_cr_after.R * knocked.truth.T_cr.R.transpose()) -
+             10.0 * std::numbers::pi / 180.0 * knock.axis_c)
+                .norm(),
+            1e-12);
+  EXPECT_NEAR((knock.T_cr_after.t - knocked.truth.T_cr.t).norm(), 0.05, 1e-15);
+  EXPECT_EQ(knocked.rig.T_cr_at(knock.t_camera_clock - Duration(1)).R, knocked.truth.T_cr.R);
+  EXPECT_EQ(knocked.rig.T_cr_at(knock.t_camera_clock).R, knock.T_cr_after.R);
+
+  ASSERT_EQ(knocked.radar_frames.size(), unknocked.radar_frames.size());
+  std::size_t before = 0;
+  std::size_t changed_after = 0;
+  for (std::size_t k = 0; k < knocked.radar_frames.size(); ++k) {
+    const bool same = knocked.radar_frames[k] == unknocked.radar_frames[k] &&
+                      SameTruth(knocked.radar_truth[k], unknocked.radar_truth[k]);
+    // The frame clock is the same whatever the mounting.
+    EXPECT_EQ(knocked.radar_truth[k].t_camera_clock, unknocked.radar_truth[k].t_camera_clock);
+    if (knocked.radar_truth[k].t_camera_clock < knock.t_camera_clock) {
+      EXPECT_TRUE(same) << "frame " << k;
+      ++before;
+    } else {
+      EXPECT_NE(knocked.radar_truth[k].v_r_mps, unknocked.radar_truth[k].v_r_mps) << "frame " << k;
+      changed_after += same ? 0 : 1;
+    }
+  }
+  EXPECT_EQ(before, 50u);  // 2.5 s at 20 Hz
+  EXPECT_EQ(changed_after, knocked.radar_frames.size() - before);
+}
+
+// Noise-free radar: every static detection after the knock is a scene scatterer seen from the
+// radar at T_sc T_cr_after, with the Doppler of that radar's velocity, and not one seen through the
+// initial mounting (10 deg and 5 cm put it metres off a scatterer); before the knock the reverse.
+// A float32 point 40 m away is exact to ~5e-6 m, so 1e-3 m separates a hit from a miss.
+TEST_P(ScenarioProfileTest, AfterTheKnockStaticDetectionsSeeTheKnockedMounting) {
+  ScenarioOptions options = KnockOptions(GetParam());
+  options.radar.stamp_jitter_sigma_s = 0.0;
+  options.radar.range_sigma_m = 0.0;
+  options.radar.azimuth_sigma_rad = 0.0;
+  options.radar.elevation_sigma_rad = 0.0;
+  options.radar.doppler_sigma_mps = 0.0;
+  const Scenario scenario = GenerateScenario(options);
+  const KnockedMounting& knock = *scenario.truth.knock;
+  auto nearest_scatterer_m = [&](const Eigen::Vector3d& p_s) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Scatterer& s : scenario.scene.scatterers)
+      best = std::min(best, (s.p_s_m - p_s).norm());
+    return best;
+  };
+  std::size_t hits_after = 0;
+  std::size_t hits_before = 0;
+  std::size_t misses_with_the_other_mounting = 0;
+  std::size_t checked = 0;
+  for (std::size_t k = 0; k < scenario.radar_frames.size(); k += 3) {
+    const RadarFrame& frame = scenario.radar_frames[k];
+    const RadarFrameTruth& truth = scenario.radar_truth[k];
+    const bool after = truth.t_camera_clock >= knock.t_camera_clock;
+    const geometry::SE3<double>& T_cr = after ? knock.T_cr_after : scenario.truth.T_cr;
+    const geometry::SE3<double>& T_cr_other = after ? scenario.truth.T_cr : knock.T_cr_after;
+    // The radar's velocity rebuilt from the camera's state through the mounting in force.
+    const KinematicState camera = scenario.rig.CameraState(truth.t_camera_clock);
+    const KinematicState radar = AttachedFrameState(camera, T_cr);
+    EXPECT_LT((radar.VelocityInBody() - truth.v_r_mps).norm(), 1e-12) << "frame " << k;
+    EXPECT_GT((AttachedFrameState(camera, T_cr_other).VelocityInBody() - truth.v_r_mps).norm(),
+              1e-3)
+        << "frame " << k;
+    for (std::size_t i = 0; i < frame.points.size(); ++i) {
+      if (truth.labels[i] != PointLabel::kStatic) continue;
+      const RadarPoint& point = frame.points[i];
+      const Eigen::Vector3d p_r = Eigen::Vector3f(point.x_m, point.y_m, point.z_m).cast<double>();
+      EXPECT_NEAR(point.doppler_mps, -p_r.normalized().dot(truth.v_r_mps), 1e-5);
+      const bool hit = nearest_scatterer_m(radar.T_sx * p_r) < 1e-3;
+      (after ? hits_after : hits_before) += hit ? 1 : 0;
+      const geometry::SE3<double> T_sr_other = camera.T_sx * T_cr_other;
+      misses_with_the_other_mounting += nearest_scatterer_m(T_sr_other * p_r) > 1e-2 ? 1 : 0;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500u);
+  EXPECT_EQ(hits_before + hits_after, checked);
+  EXPECT_GT(hits_after, checked / 3);
+  EXPECT_GT(misses_with_the_other_mounting, checked * 95 / 100);
+}
+
+// A knock of 0 deg and 0 m is the identity: the whole scenario is the unknocked one, so nothing
+// but the mounting depends on the knock's draws.
+TEST(ScenarioTest, ANullKnockChangesNothing) {
+  ScenarioOptions options = KnockOptions(TrajectoryProfile::kAgile);
+  options.knock->rotation_rad = 0.0;
+  options.knock->translation_m = 0.0;
+  ScenarioOptions unknocked_options = options;
+  unknocked_options.knock.reset();
+  const Scenario knocked = GenerateScenario(options);
+  const Scenario unknocked = GenerateScenario(unknocked_options);
+  EXPECT_EQ(knocked.truth.knock->T_cr_after.R, unknocked.truth.T_cr.R);
+  EXPECT_EQ(knocked.truth.knock->T_cr_after.t, unknocked.truth.T_cr.t);
+  EXPECT_EQ(knocked.radar_frames, unknocked.radar_frames);
+  ASSERT_EQ(knocked.radar_truth.size(), unknocked.radar_truth.size());
+  for (std::size_t k = 0; k < knocked.radar_truth.size(); ++k) {
+    EXPECT_TRUE(SameTruth(knocked.radar_truth[k], unknocked.radar_truth[k])) << "frame " << k;
+  }
+}
+
+TEST(ScenarioTest, KnockValidation) {
+  std::string error;
+  ScenarioOptions options;
+  options.duration_s = 10.0;
+  options.knock = MountingKnock{9.5, 0.1, 0.02};
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  options.knock->at_s = 10.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_NE(error.find("knock.at_s must lie inside the duration"), std::string::npos) << error;
+  for (const double at_s : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    options.knock->at_s = at_s;
+    EXPECT_FALSE(options.IsValid(&error)) << at_s;
+    EXPECT_NE(error.find("knock.at_s must be finite and > 0"), std::string::npos) << error;
+  }
+  options.knock->at_s = 5.0;
+  for (const double rotation_rad : {-0.01, 3.2}) {
+    options.knock->rotation_rad = rotation_rad;
+    EXPECT_FALSE(options.IsValid(&error)) << rotation_rad;
+    EXPECT_NE(error.find("knock.rotation_rad must be in [0, pi]"), std::string::npos) << error;
+  }
+  options.knock->rotation_rad = 0.0;
+  for (const double translation_m : {-0.01, 1.5, std::numeric_limits<double>::infinity()}) {
+    options.knock->translation_m = translation_m;
+    EXPECT_FALSE(options.IsValid(&error)) << translation_m;
+    EXPECT_NE(error.find("knock.translation_m must be in [0, 1]"), std::string::npos) << error;
+  }
+  options.knock->translation_m = 0.0;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+}
+
+// An hour of hand-held or agile motion: the room built around it is the room of its first five
+// minutes to a few centimetres (the motion oscillates about its rest pose and does not drift), and
+// every minute of it still rotates about three axes and translates along three directions (the
+// smallest eigenvalue of the per-minute second moment of omega_r and v_r stays well above zero).
+// The radar and camera rates are set to almost nothing: only the trajectory and the scene are
+// under test. The vehicle's figure-eight is periodic (trajectory_test.cpp), so its lot cannot grow.
+TEST(ScenarioTest, AnHourOfMotionStaysInItsRoomAndKeepsExcitingEveryAxis) {
+  for (const TrajectoryProfile profile :
+       {TrajectoryProfile::kHandheld, TrajectoryProfile::kAgile}) {
+    ScenarioOptions options = ScenarioOptions::ForProfile(profile, 48);
+    options.radar.rate_hz = 0.01;
+    options.camera.rate_hz = 0.01;
+    options.duration_s = 3600.0;
+    const ScenarioGenerator hour(options);
+    options.duration_s = 300.0;
+    const ScenarioGenerator five_minutes(options);
+    const Eigen::AlignedBox3d& room = hour.scene().bounds_s;
+    const Eigen::AlignedBox3d& room_300s = five_minutes.scene().bounds_s;
+    EXPECT_LT((room.sizes() - room_300s.sizes()).cwiseAbs().maxCoeff(), 0.1) << ToString(profile);
+    double weakest_rotation_radps = std::numeric_limits<double>::infinity();
+    double weakest_translation_mps = std::numeric_limits<double>::infinity();
+    for (int minute = 0; minute < 60; ++minute) {
+      Eigen::Matrix3d omega_moment = Eigen::Matrix3d::Zero();
+      Eigen::Matrix3d v_moment = Eigen::Matrix3d::Zero();
+      for (int i = 0; i < 600; ++i) {
+        const double t_s = 60.0 * minute + 0.1 * i;
+        const KinematicState radar =
+            hour.rig().RadarState(options.start + DurationFromSeconds(t_s));
+        ASSERT_TRUE(room.contains(radar.T_sx.t)) << ToString(profile) << " t = " << t_s;
+        omega_moment += radar.omega_x_radps * radar.omega_x_radps.transpose() / 600.0;
+        v_moment += radar.VelocityInBody() * radar.VelocityInBody().transpose() / 600.0;
+      }
+      weakest_rotation_radps = std::min(
+          weakest_rotation_radps,
+          std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(omega_moment).eigenvalues()[0]));
+      weakest_translation_mps = std::min(
+          weakest_translation_mps,
+          std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(v_moment).eigenvalues()[0]));
+    }
+    RecordProperty(std::string(ToString(profile)) + "_weakest_rotation_radps",
+                   std::to_string(weakest_rotation_radps));
+    EXPECT_GT(weakest_rotation_radps, 0.02) << ToString(profile);
+    EXPECT_GT(weakest_translation_mps, 0.05) << ToString(profile);
+  }
 }
 
 /// CPU time of the calling thread [s]: unlike wall time it does not grow when other processes load

@@ -3,6 +3,7 @@ add_library(radcal_sim STATIC
   camera_simulator.cpp
   kinematic_state.cpp
   mounting.cpp
+  mounting_knock.cpp
   radar_simulator.cpp
   random.cpp
   scenario.cpp

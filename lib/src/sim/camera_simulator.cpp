@@ -204,45 +204,57 @@ std::vector<Eigen::Vector3d> CheckerboardCorners(const CheckerboardOptions& boar
   return corners;
 }
 
-SimulatedCamera SimulateCamera(const CameraSimulatorOptions& options, const SensorRig& rig,
-                               double duration_s, double scale, Random& rng) {
+CameraSimulator::CameraSimulator(const CameraSimulatorOptions& options, const SensorRig& rig,
+                                 double scale, Random& rng)
+    : options_(options), rig_(rig), scale_(scale), rng_(rng) {
   assert(options.IsValid(nullptr));
-  assert(duration_s > 0.0 && scale > 0.0);
-  SimulatedCamera out;
-  const bool pnp = options.source == CameraPoseSource::kCheckerboardPnp;
-  std::optional<CheckerboardTracker> tracker;
-  if (pnp) {
-    out.T_ws = PlaceBoard(options.board, rig).Inverse();
-    tracker.emplace(options, scale);
+  assert(scale > 0.0);
+  if (options.source == CameraPoseSource::kCheckerboardPnp) {
+    T_ws_ = PlaceBoard(options.board, rig).Inverse();
   } else {
-    out.T_ws.R = rng.Rotation();
+    T_ws_.R = rng.Rotation();
     const double m = options.world_max_translation_m;
-    for (int i = 0; i < 3; ++i) out.T_ws.t[i] = rng.Uniform(-m, m);
+    for (int i = 0; i < 3; ++i) T_ws_.t[i] = rng.Uniform(-m, m);
   }
-  const double period_s = 1.0 / options.rate_hz;
-  for (std::size_t j = 0;; ++j) {
-    const double t_s = static_cast<double>(j) * period_s;
-    if (t_s >= duration_s) break;
-    const Timestamp stamp = rig.start() + DurationFromSeconds(t_s);
-    const geometry::SE3<double> T_sc = rig.CameraState(stamp).T_sx;
+}
+
+void CameraSimulator::SimulateUntil(double end_s, SimulatedCamera* out) {
+  const bool pnp = options_.source == CameraPoseSource::kCheckerboardPnp;
+  std::optional<CheckerboardTracker> tracker;
+  if (pnp) tracker.emplace(options_, scale_);
+  const double period_s = 1.0 / options_.rate_hz;
+  for (;; ++next_frame_) {
+    const double t_s = static_cast<double>(next_frame_) * period_s;
+    if (t_s >= end_s) break;
+    const Timestamp stamp = rig_.start() + DurationFromSeconds(t_s);
+    const geometry::SE3<double> T_sc = rig_.CameraState(stamp).T_sx;
     if (pnp) {
-      const auto tracked = tracker->Track((out.T_ws * T_sc).Inverse(), rng);
+      const auto tracked = tracker->Track((T_ws_ * T_sc).Inverse(), rng_);
       if (tracked) {
         StampedPose pose = ToStampedPose(stamp, tracked->T_board_c);
         pose.covariance = tracked->covariance;
-        out.poses.push_back(pose);
+        out->poses.push_back(pose);
       } else {
-        ++out.frames_without_pose;
+        ++out->frames_without_pose;
       }
       continue;
     }
-    geometry::SE3<double> T_wc = out.T_ws * T_sc;
-    const Eigen::Vector3d rotation_noise = rng.Gaussian3(options.rotation_sigma_rad);
-    const Eigen::Vector3d translation_noise = rng.Gaussian3(options.translation_sigma_m);
+    geometry::SE3<double> T_wc = T_ws_ * T_sc;
+    const Eigen::Vector3d rotation_noise = rng_.Gaussian3(options_.rotation_sigma_rad);
+    const Eigen::Vector3d translation_noise = rng_.Gaussian3(options_.translation_sigma_m);
     T_wc.R = geometry::ExpSO3<double>(rotation_noise) * T_wc.R;
-    T_wc.t = (T_wc.t + translation_noise) / scale;
-    out.poses.push_back(ToStampedPose(stamp, T_wc));
+    T_wc.t = (T_wc.t + translation_noise) / scale_;
+    out->poses.push_back(ToStampedPose(stamp, T_wc));
   }
+}
+
+SimulatedCamera SimulateCamera(const CameraSimulatorOptions& options, const SensorRig& rig,
+                               double duration_s, double scale, Random& rng) {
+  assert(duration_s > 0.0);
+  CameraSimulator simulator(options, rig, scale, rng);
+  SimulatedCamera out;
+  out.T_ws = simulator.T_ws();
+  simulator.SimulateUntil(duration_s, &out);
   return out;
 }
 

@@ -10,17 +10,9 @@
 namespace radcal::sim {
 namespace {
 
-Eigen::Vector3d RandomUnitVector(Random& rng) {
-  for (;;) {
-    const Eigen::Vector3d g = rng.Gaussian3(1.0);
-    const double n = g.norm();
-    if (n > 1e-6) return g / n;
-  }
-}
-
 geometry::SE3<double> Perturb(const geometry::SE3<double>& T_cr, const MountingOptions& options,
                               Random& rng) {
-  const Eigen::Vector3d axis = RandomUnitVector(rng);
+  const Eigen::Vector3d axis = rng.UnitVector();
   const double angle = rng.Uniform(0.0, options.max_rotation_perturbation_rad);
   const double m = options.max_translation_perturbation_m;
   Eigen::Vector3d shift;

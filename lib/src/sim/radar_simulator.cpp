@@ -261,34 +261,47 @@ double WrapDoppler(double doppler_mps, double v_max_mps) {
   return wrapped;
 }
 
-SimulatedRadar SimulateRadar(const RadarSimulatorOptions& options, const Scene& scene,
-                             const SensorRig& rig, double duration_s, Duration time_offset,
-                             Random& rng) {
+RadarSimulator::RadarSimulator(const RadarSimulatorOptions& options, const Scene& scene,
+                               const SensorRig& rig, Duration time_offset, Random& rng)
+    : options_(options),
+      scene_(scene),
+      rig_(rig),
+      time_offset_(time_offset),
+      rng_(rng),
+      period_s_(1.0 / options.rate_hz),
+      // The radar's frame clock is not aligned with the camera's: its first frame falls anywhere
+      // in the first period.
+      phase_s_(rng.Uniform(0.0, period_s_)) {
   assert(options.IsValid(nullptr));
-  assert(duration_s > 0.0);
-  const double period_s = 1.0 / options.rate_hz;
-  // The radar's frame clock is not aligned with the camera's: its first frame falls anywhere in the
-  // first period.
-  const double phase_s = rng.Uniform(0.0, period_s);
-  SimulatedRadar out;
-  FrameSimulator frame_simulator(options, scene, rng);
-  for (std::size_t k = 0;; ++k) {
-    const double t_s = phase_s + static_cast<double>(k) * period_s;
-    if (t_s >= duration_s) break;
-    const Timestamp t_camera = rig.start() + DurationFromSeconds(t_s);
-    const KinematicState state = rig.RadarState(t_camera);
+}
+
+void RadarSimulator::SimulateUntil(double end_s, SimulatedRadar* out) {
+  FrameSimulator frame_simulator(options_, scene_, rng_);
+  for (;; ++next_frame_) {
+    const double t_s = phase_s_ + static_cast<double>(next_frame_) * period_s_;
+    if (t_s >= end_s) break;
+    const Timestamp t_camera = rig_.start() + DurationFromSeconds(t_s);
+    const KinematicState state = rig_.RadarState(t_camera);
     RadarFrame frame;
     frame.stamp =
-        t_camera - time_offset + DurationFromSeconds(rng.Gaussian(options.stamp_jitter_sigma_s));
-    frame.frame_number = static_cast<std::uint32_t>(k);
+        t_camera - time_offset_ + DurationFromSeconds(rng_.Gaussian(options_.stamp_jitter_sigma_s));
+    frame.frame_number = static_cast<std::uint32_t>(next_frame_);
     RadarFrameTruth truth;
     truth.t_camera_clock = t_camera;
     truth.v_r_mps = state.VelocityInBody();
     truth.omega_r_radps = state.omega_x_radps;
     frame_simulator.Simulate(state.T_sx, truth.v_r_mps, &frame, &truth.labels);
-    out.frames.push_back(std::move(frame));
-    out.truth.push_back(std::move(truth));
+    out->frames.push_back(std::move(frame));
+    out->truth.push_back(std::move(truth));
   }
+}
+
+SimulatedRadar SimulateRadar(const RadarSimulatorOptions& options, const Scene& scene,
+                             const SensorRig& rig, double duration_s, Duration time_offset,
+                             Random& rng) {
+  assert(duration_s > 0.0);
+  SimulatedRadar out;
+  RadarSimulator(options, scene, rig, time_offset, rng).SimulateUntil(duration_s, &out);
   return out;
 }
 

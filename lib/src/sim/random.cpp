@@ -78,4 +78,12 @@ Eigen::Matrix3d Random::Rotation() {
   return q.normalized().toRotationMatrix();
 }
 
+Eigen::Vector3d Random::UnitVector() {
+  for (;;) {
+    const Eigen::Vector3d g = Gaussian3(1.0);
+    const double n = g.norm();
+    if (n > 1e-6) return g / n;
+  }
+}
+
 }  // namespace radcal::sim

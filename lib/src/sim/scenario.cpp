@@ -1,5 +1,6 @@
 #include "radcal/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -16,6 +17,7 @@ enum Stream : std::uint64_t {
   kCalibrationStream = 4,
   kRadarStream = 5,
   kCameraStream = 6,
+  kKnockStream = 7,
 };
 
 // Rig height above the floor or the ground [m]: a hand-held rig at chest height, a car's camera.
@@ -27,16 +29,46 @@ bool Fail(std::string* error, const std::string& message) {
   return false;
 }
 
-/// Radar positions every 20 ms over the data set, padded by the time offset. Between two samples
-/// the path strays from their bounding box by at most |a| (10 ms)^2 / 2 < 1 mm.
-std::vector<Eigen::Vector3d> SampleRadarPath(const SensorRig& rig, double duration_s,
-                                             double pad_s) {
-  std::vector<Eigen::Vector3d> path;
-  const double step_s = 0.02;
-  for (double t_s = -pad_s; t_s <= duration_s + pad_s; t_s += step_s) {
-    path.push_back(rig.RadarState(rig.start() + DurationFromSeconds(t_s)).T_sx.t);
-  }
-  return path;
+/// Radar positions every 20 ms over the data set, padded by the time offset, sampled anew on every
+/// visit. Between two samples the path strays from their bounding box by at most |a| (10 ms)^2 / 2
+/// < 1 mm. The rig must outlive the path.
+ScenePath RadarPath(const SensorRig& rig, double duration_s, double pad_s) {
+  return [&rig, duration_s, pad_s](const PathVisitor& visit) {
+    const double step_s = 0.02;
+    for (double t_s = -pad_s; t_s <= duration_s + pad_s; t_s += step_s) {
+      if (!visit(rig.RadarState(rig.start() + DurationFromSeconds(t_s)).T_sx.t)) return;
+    }
+  };
+}
+
+/// The rig on the trajectory drawn from the seed's trajectory stream.
+SensorRig DrawRig(const ScenarioOptions& options, const geometry::SE3<double>& T_cr) {
+  Random trajectory_rng = Random(options.seed).Fork(kTrajectoryStream);
+  const bool vehicle = options.profile == TrajectoryProfile::kVehicle;
+  TrajectoryOptions trajectory_options;
+  trajectory_options.profile = options.profile;
+  trajectory_options.center_s_m =
+      Eigen::Vector3d(0.0, 0.0, vehicle ? kVehicleHeightM : kHandheldHeightM);
+  const double drawn_heading = trajectory_rng.Uniform(0.0, 2.0 * std::numbers::pi);
+  trajectory_options.heading_rad = options.heading_rad.value_or(drawn_heading);
+  return SensorRig(Trajectory::Generate(trajectory_options, trajectory_rng), T_cr, options.start);
+}
+
+/// Mounting, time offset and scale from their streams; T_ws and the knock come later.
+ScenarioTruth DrawTruth(const ScenarioOptions& options) {
+  const Random root(options.seed);
+  Random mounting_rng = root.Fork(kMountingStream);
+  Random calibration_rng = root.Fork(kCalibrationStream);
+  ScenarioTruth truth;
+  truth.profile = options.profile;
+  truth.seed = options.seed;
+  truth.T_cr = DrawMounting(options.mounting, mounting_rng);
+  const double drawn_offset_s =
+      calibration_rng.Uniform(-options.max_abs_time_offset_s, options.max_abs_time_offset_s);
+  truth.time_offset = DurationFromSeconds(options.time_offset_s.value_or(drawn_offset_s));
+  const double drawn_scale = calibration_rng.LogUniform(options.min_scale, options.max_scale);
+  truth.scale = options.metric ? 1.0 : options.scale.value_or(drawn_scale);
+  return truth;
 }
 
 }  // namespace
@@ -84,6 +116,13 @@ bool ScenarioOptions::IsValid(std::string* error) const {
   if (duration_s * radar.rate_hz < 3.0 || duration_s * camera.rate_hz < 3.0) {
     return Fail(error, "scenario.duration_s must span at least three radar and camera frames");
   }
+  if (knock) {
+    std::string why;
+    if (!knock->IsValid(&why)) return Fail(error, "scenario." + why);
+    if (!(knock->at_s < duration_s)) {
+      return Fail(error, "scenario.knock.at_s must lie inside the duration, before duration_s");
+    }
+  }
   std::string sub;
   if (!mounting.IsValid(&sub) || !room.IsValid(&sub) || !parking_lot.IsValid(&sub) ||
       !radar.IsValid(&sub) || !camera.IsValid(&sub)) {
@@ -92,54 +131,61 @@ bool ScenarioOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Scenario GenerateScenario(const ScenarioOptions& options) {
+ScenarioGenerator::ScenarioGenerator(const ScenarioOptions& options)
+    : options_(options),
+      truth_(DrawTruth(options)),
+      rig_(DrawRig(options, truth_.T_cr)),
+      radar_rng_(Random(options.seed).Fork(kRadarStream)),
+      camera_rng_(Random(options.seed).Fork(kCameraStream)) {
   assert(options.IsValid(nullptr));
-  const Random root(options.seed);
-  Random trajectory_rng = root.Fork(kTrajectoryStream);
-  Random scene_rng = root.Fork(kSceneStream);
-  Random mounting_rng = root.Fork(kMountingStream);
-  Random calibration_rng = root.Fork(kCalibrationStream);
-  Random radar_rng = root.Fork(kRadarStream);
-  Random camera_rng = root.Fork(kCameraStream);
+  Random scene_rng = Random(options.seed).Fork(kSceneStream);
+  const ScenePath path =
+      RadarPath(rig_, options.duration_s, std::abs(ToSeconds(truth_.time_offset)) + 0.5);
+  scene_ = options.profile == TrajectoryProfile::kVehicle
+               ? GenerateParkingLot(options.parking_lot, path, scene_rng)
+               : GenerateRoom(options.room, path, scene_rng);
+  // After the scene: it is built around the path of the initial mounting, as without the knock.
+  if (options.knock) {
+    Random knock_rng = Random(options.seed).Fork(kKnockStream);
+    truth_.knock = DrawMountingKnock(*options.knock, truth_.T_cr, options.start, knock_rng);
+    rig_.SetMountingKnock(truth_.knock->t_camera_clock, truth_.knock->T_cr_after);
+  }
+  radar_.emplace(options.radar, scene_, rig_, truth_.time_offset, radar_rng_);
+  camera_.emplace(options.camera, rig_, truth_.scale, camera_rng_);
+  truth_.T_ws = camera_->T_ws();
+}
 
-  const bool vehicle = options.profile == TrajectoryProfile::kVehicle;
-  TrajectoryOptions trajectory_options;
-  trajectory_options.profile = options.profile;
-  trajectory_options.center_s_m =
-      Eigen::Vector3d(0.0, 0.0, vehicle ? kVehicleHeightM : kHandheldHeightM);
-  const double drawn_heading = trajectory_rng.Uniform(0.0, 2.0 * std::numbers::pi);
-  trajectory_options.heading_rad = options.heading_rad.value_or(drawn_heading);
-  Trajectory trajectory = Trajectory::Generate(trajectory_options, trajectory_rng);
+ScenarioGenerator::~ScenarioGenerator() = default;
 
-  ScenarioTruth truth;
-  truth.profile = options.profile;
-  truth.seed = options.seed;
-  truth.T_cr = DrawMounting(options.mounting, mounting_rng);
-  const double drawn_offset_s =
-      calibration_rng.Uniform(-options.max_abs_time_offset_s, options.max_abs_time_offset_s);
-  truth.time_offset = DurationFromSeconds(options.time_offset_s.value_or(drawn_offset_s));
-  const double drawn_scale = calibration_rng.LogUniform(options.min_scale, options.max_scale);
-  truth.scale = options.metric ? 1.0 : options.scale.value_or(drawn_scale);
+ScenarioChunk ScenarioGenerator::GenerateUntil(double end_s) {
+  ScenarioChunk chunk;
+  chunk.begin_s = generated_until_s_;
+  chunk.end_s = std::max(chunk.begin_s, std::min(end_s, options_.duration_s));
+  if (chunk.end_s > chunk.begin_s) {
+    SimulatedRadar radar;
+    radar_->SimulateUntil(chunk.end_s, &radar);
+    chunk.radar_frames = std::move(radar.frames);
+    chunk.radar_truth = std::move(radar.truth);
+    SimulatedCamera camera;
+    camera_->SimulateUntil(chunk.end_s, &camera);
+    chunk.camera_poses = std::move(camera.poses);
+    chunk.camera_frames_without_pose = camera.frames_without_pose;
+  }
+  generated_until_s_ = chunk.end_s;
+  return chunk;
+}
 
-  Scenario scenario{options, truth, SensorRig(std::move(trajectory), truth.T_cr, options.start),
-                    Scene{}, {},    {},
-                    {},      0};
-  const std::vector<Eigen::Vector3d> path = SampleRadarPath(
-      scenario.rig, options.duration_s, std::abs(ToSeconds(truth.time_offset)) + 0.5);
-  scenario.scene = vehicle ? GenerateParkingLot(options.parking_lot, path, scene_rng)
-                           : GenerateRoom(options.room, path, scene_rng);
-
-  SimulatedRadar radar = SimulateRadar(options.radar, scenario.scene, scenario.rig,
-                                       options.duration_s, truth.time_offset, radar_rng);
-  scenario.radar_frames = std::move(radar.frames);
-  scenario.radar_truth = std::move(radar.truth);
-
-  SimulatedCamera camera =
-      SimulateCamera(options.camera, scenario.rig, options.duration_s, truth.scale, camera_rng);
-  scenario.camera_poses = std::move(camera.poses);
-  scenario.camera_frames_without_pose = camera.frames_without_pose;
-  scenario.truth.T_ws = camera.T_ws;
-  return scenario;
+Scenario GenerateScenario(const ScenarioOptions& options) {
+  ScenarioGenerator generator(options);
+  ScenarioChunk all = generator.GenerateUntil(options.duration_s);
+  return Scenario{options,
+                  generator.truth(),
+                  generator.rig(),
+                  generator.scene(),
+                  std::move(all.radar_frames),
+                  std::move(all.radar_truth),
+                  std::move(all.camera_poses),
+                  all.camera_frames_without_pose};
 }
 
 }  // namespace radcal::sim

@@ -4,7 +4,6 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 namespace radcal::sim {
@@ -47,19 +46,24 @@ void AddBox(const Eigen::Vector2d& center_xy, double yaw_rad, const Eigen::Vecto
   for (const Eigen::Vector3d& corner : corners) out->push_back({corner, corner_rcs_dbsm});
 }
 
-Eigen::AlignedBox3d PathBounds(const std::vector<Eigen::Vector3d>& path_s) {
-  assert(!path_s.empty());
+Eigen::AlignedBox3d PathBounds(const ScenePath& path) {
   Eigen::AlignedBox3d box;
-  for (const Eigen::Vector3d& p : path_s) box.extend(p);
+  path([&box](const Eigen::Vector3d& p) {
+    box.extend(p);
+    return true;
+  });
+  assert(!box.isEmpty());
   return box;
 }
 
-/// Horizontal distance from (x, y) to the nearest path sample.
-double HorizontalDistanceToPath(const Eigen::Vector2d& xy,
-                                const std::vector<Eigen::Vector3d>& path_s) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& p : path_s) best = std::min(best, (p.head<2>() - xy).norm());
-  return best;
+/// Whether some position of the path lies horizontally closer than `distance_m` to (x, y).
+bool NearPath(const Eigen::Vector2d& xy, const ScenePath& path, double distance_m) {
+  bool near = false;
+  path([&](const Eigen::Vector3d& p) {
+    near = (p.head<2>() - xy).norm() < distance_m;
+    return !near;
+  });
+  return near;
 }
 
 bool Fail(std::string* error, const char* message) {
@@ -106,8 +110,15 @@ bool ParkingLotOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Scene GenerateRoom(const RoomOptions& options, const std::vector<Eigen::Vector3d>& path_s,
-                   Random& rng) {
+ScenePath StoredPath(const std::vector<Eigen::Vector3d>& path_s) {
+  return [&path_s](const PathVisitor& visit) {
+    for (const Eigen::Vector3d& p : path_s) {
+      if (!visit(p)) return;
+    }
+  };
+}
+
+Scene GenerateRoom(const RoomOptions& options, const ScenePath& path_s, Random& rng) {
   assert(options.IsValid(nullptr));
   const Eigen::AlignedBox3d path = PathBounds(path_s);
   Eigen::Vector3d lo;
@@ -163,8 +174,7 @@ Scene GenerateRoom(const RoomOptions& options, const std::vector<Eigen::Vector3d
   return scene;
 }
 
-Scene GenerateParkingLot(const ParkingLotOptions& options,
-                         const std::vector<Eigen::Vector3d>& path_s, Random& rng) {
+Scene GenerateParkingLot(const ParkingLotOptions& options, const ScenePath& path_s, Random& rng) {
   assert(options.IsValid(nullptr));
   const Eigen::AlignedBox3d path = PathBounds(path_s);
   const Eigen::Vector3d lo(path.min().x() - options.margin_m, path.min().y() - options.margin_m,
@@ -199,7 +209,7 @@ Scene GenerateParkingLot(const ParkingLotOptions& options,
     const double bay_yaw = rng.Bernoulli(0.5) ? 0.0 : 0.5 * std::numbers::pi;
     const double yaw = bay_yaw + rng.Gaussian(0.05);
     const Eigen::Vector2d c(x, y);
-    if (HorizontalDistanceToPath(c, path_s) < options.clearance_m + car_half_diag) continue;
+    if (NearPath(c, path_s, options.clearance_m + car_half_diag)) continue;
     const bool overlaps = std::any_of(cars.begin(), cars.end(), [&](const Eigen::Vector2d& other) {
       return (other - c).norm() < 2.0 * car_half_diag + 0.3;
     });
@@ -215,7 +225,7 @@ Scene GenerateParkingLot(const ParkingLotOptions& options,
     const double x = rng.Uniform(lo.x() + 1.0, hi.x() - 1.0);
     const double y = rng.Uniform(lo.y() + 1.0, hi.y() - 1.0);
     const Eigen::Vector2d c(x, y);
-    if (HorizontalDistanceToPath(c, path_s) < options.clearance_m + 0.2) continue;
+    if (NearPath(c, path_s, options.clearance_m + 0.2)) continue;
     const double height = rng.Uniform(4.0, 7.0);
     for (double z = 0.3; z < height; z += 0.3) {
       const double rcs_dbsm = rng.Uniform(2.0, 10.0);

@@ -18,6 +18,12 @@ geometry::SE3<double> SensorRig::BodyFromCamera() {
   return T_bc;
 }
 
+void SensorRig::SetMountingKnock(Timestamp t_knock, const geometry::SE3<double>& T_cr_after) {
+  t_knock_ = t_knock;
+  T_cr_after_ = T_cr_after;
+  T_br_after_ = BodyFromCamera() * T_cr_after;
+}
+
 KinematicState SensorRig::RigState(Timestamp t_camera_clock) const {
   return trajectory_.Evaluate(SecondsSinceStart(t_camera_clock));
 }
@@ -27,7 +33,8 @@ KinematicState SensorRig::CameraState(Timestamp t_camera_clock) const {
 }
 
 KinematicState SensorRig::RadarState(Timestamp t_camera_clock) const {
-  return AttachedFrameState(RigState(t_camera_clock), T_br_);
+  return AttachedFrameState(RigState(t_camera_clock),
+                            Knocked(t_camera_clock) ? T_br_after_ : T_br_);
 }
 
 }  // namespace radcal::sim

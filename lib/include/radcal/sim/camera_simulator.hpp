@@ -82,6 +82,32 @@ struct SimulatedCamera {
 std::vector<Eigen::Vector3d> CheckerboardCorners(const CheckerboardOptions& board,
                                                  double square_size_m);
 
+/// The camera poses of a scenario in time order, a stretch of camera-clock time at a time, so that
+/// a recording of any length can be written while it is generated. The poses, and every draw from
+/// `rng`, are the same however the time is cut into stretches: SimulateCamera is one stretch.
+class CameraSimulator {
+ public:
+  /// Draws the world frame (kTruth) from `rng` or places the board (kCheckerboardPnp). `rig` and
+  /// `rng` are kept by reference and must outlive the simulator.
+  CameraSimulator(const CameraSimulatorOptions& options, const SensorRig& rig, double scale,
+                  Random& rng);
+
+  /// The world of the poses from the scene frame (SimulatedCamera::T_ws).
+  const geometry::SE3<double>& T_ws() const { return T_ws_; }
+
+  /// Appends to `out->poses` the poses after those already produced whose camera instants lie
+  /// before start + end_s, and adds the instants without a pose to `out->frames_without_pose`.
+  void SimulateUntil(double end_s, SimulatedCamera* out);
+
+ private:
+  CameraSimulatorOptions options_;
+  const SensorRig& rig_;
+  double scale_;
+  Random& rng_;
+  geometry::SE3<double> T_ws_;
+  std::size_t next_frame_ = 0;
+};
+
 /// Poses at camera instants in [start, start + duration_s).
 SimulatedCamera SimulateCamera(const CameraSimulatorOptions& options, const SensorRig& rig,
                                double duration_s, double scale, Random& rng);

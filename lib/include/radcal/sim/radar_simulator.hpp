@@ -102,6 +102,32 @@ struct SimulatedRadar {
 /// Doppler wrapped into [-v_max, v_max) (v_max > 0).
 double WrapDoppler(double doppler_mps, double v_max_mps);
 
+/// The radar frames of a scenario in time order, a stretch of camera-clock time at a time, so
+/// that a recording of any length can be written while it is generated. The frames, and every
+/// draw from `rng`, are the same however the time is cut into stretches: SimulateRadar is one
+/// stretch.
+class RadarSimulator {
+ public:
+  /// Draws the phase of the radar's frame clock from `rng`. `scene`, `rig` and `rng` are kept by
+  /// reference and must outlive the simulator.
+  RadarSimulator(const RadarSimulatorOptions& options, const Scene& scene, const SensorRig& rig,
+                 Duration time_offset, Random& rng);
+
+  /// Appends to `out` the frames after those already produced whose measurement instants lie
+  /// before start + end_s on the camera clock.
+  void SimulateUntil(double end_s, SimulatedRadar* out);
+
+ private:
+  RadarSimulatorOptions options_;
+  const Scene& scene_;
+  const SensorRig& rig_;
+  Duration time_offset_;
+  Random& rng_;
+  double period_s_;
+  double phase_s_;
+  std::size_t next_frame_ = 0;
+};
+
 /// Frames whose measurement instants lie in [start, start + duration_s) on the camera clock.
 SimulatedRadar SimulateRadar(const RadarSimulatorOptions& options, const Scene& scene,
                              const SensorRig& rig, double duration_s, Duration time_offset,

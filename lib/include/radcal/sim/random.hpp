@@ -48,6 +48,9 @@ class Random {
   double Sign();
   /// Uniformly distributed rotation matrix (Haar measure on SO(3)).
   Eigen::Matrix3d Rotation();
+  /// Uniformly distributed unit vector: three Gaussians normalised (drawn again in the rare case
+  /// that their norm is below 1e-6).
+  Eigen::Vector3d UnitVector();
 
  private:
   std::uint64_t seed_;

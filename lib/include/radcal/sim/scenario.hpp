@@ -9,9 +9,22 @@
 // p_r + t_cr), tau (a radar stamp t happened at camera time t + tau), s (metric = s x camera
 // length), and the world frame T_ws that a calibrator never needs but a test may check.
 //
+// An optional mounting knock (mounting_knock.hpp) changes T_cr at one instant: the radar frames
+// measured from then on see the knocked mounting, and everything else (trajectory, scene, camera
+// poses, the radar frames before the knock) is bit for bit what the same options without the
+// knock give, since the knock draws from a stream of its own and the scene is built around the
+// radar path of the initial mounting.
+//
+// A recording need not be held in memory: ScenarioGenerator produces the same radar frames and
+// camera poses in time order, a stretch of camera-clock time at a time, so an hour is written
+// while it is generated with the memory of one stretch (the scene re-samples the trajectory when
+// it needs the path instead of storing it). GenerateScenario is the generator run over the whole
+// duration at once.
+//
 // A 60 s scenario takes well under a second to generate (Release build).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -23,7 +36,9 @@
 #include "radcal/geometry/se3.hpp"
 #include "radcal/sim/camera_simulator.hpp"
 #include "radcal/sim/mounting.hpp"
+#include "radcal/sim/mounting_knock.hpp"
 #include "radcal/sim/radar_simulator.hpp"
+#include "radcal/sim/random.hpp"
 #include "radcal/sim/scene.hpp"
 #include "radcal/sim/sensor_rig.hpp"
 #include "radcal/sim/trajectory.hpp"
@@ -55,6 +70,8 @@ struct ScenarioOptions {
   RadarSimulatorOptions radar;
   /// Rate, pose source (truth + noise or checkerboard PnP), board, intrinsics.
   CameraSimulatorOptions camera;
+  /// A change of the radar mounting during the recording; at_s must lie inside (0, duration_s).
+  std::optional<MountingKnock> knock;
 
   /// A scenario for `profile` with the radar range the scene needs (40 m indoors, 60 m outdoors).
   static ScenarioOptions ForProfile(TrajectoryProfile profile, std::uint64_t seed);
@@ -70,6 +87,9 @@ struct ScenarioTruth {
   double scale = 1.0;
   /// World of the camera poses from the scene frame (metric; positions are divided by `scale`).
   geometry::SE3<double> T_ws;
+  /// With ScenarioOptions::knock: when it happened and the mounting after it (T_cr above is the
+  /// mounting before).
+  std::optional<KnockedMounting> knock;
 };
 
 struct Scenario {
@@ -85,7 +105,60 @@ struct Scenario {
   std::size_t camera_frames_without_pose = 0;
 };
 
-/// Asserts options.IsValid(nullptr); check it first for options from outside.
+/// The radar frames and camera poses of one stretch [begin_s, end_s) of camera-clock seconds after
+/// the start: radar frames by their measurement instant on the camera clock, camera poses by their
+/// stamp (instants in seconds before they are rounded to the nanosecond, so a frame a fraction of
+/// a nanosecond before end_s may carry the Timestamp of end_s itself).
+struct ScenarioChunk {
+  double begin_s = 0.0;
+  double end_s = 0.0;
+  std::vector<RadarFrame> radar_frames;
+  std::vector<RadarFrameTruth> radar_truth;  // parallel to radar_frames
+  std::vector<StampedPose> camera_poses;
+  /// Checkerboard mode: camera instants of the stretch without a pose.
+  std::size_t camera_frames_without_pose = 0;
+};
+
+/// A scenario produced in time order, stretch by stretch. The construction draws the truth and
+/// builds the scene; each GenerateUntil then simulates the next stretch. The chunks, concatenated,
+/// are exactly GenerateScenario's frames and poses, however the duration is cut. The generator
+/// keeps references into itself, so it can be neither copied nor moved.
+class ScenarioGenerator {
+ public:
+  /// Asserts options.IsValid(nullptr); check it first for options from outside.
+  explicit ScenarioGenerator(const ScenarioOptions& options);
+  ScenarioGenerator(const ScenarioGenerator&) = delete;
+  ScenarioGenerator& operator=(const ScenarioGenerator&) = delete;
+  ~ScenarioGenerator();
+
+  const ScenarioOptions& options() const { return options_; }
+  /// Complete from construction on (T_ws included).
+  const ScenarioTruth& truth() const { return truth_; }
+  const SensorRig& rig() const { return rig_; }
+  const Scene& scene() const { return scene_; }
+
+  /// Camera-clock seconds after the start up to which frames have been produced.
+  double generated_until_s() const { return generated_until_s_; }
+  /// True once the whole duration has been produced.
+  bool done() const { return generated_until_s_ >= options_.duration_s; }
+
+  /// The stretch [generated_until_s(), min(end_s, duration_s)); empty once done().
+  ScenarioChunk GenerateUntil(double end_s);
+
+ private:
+  ScenarioOptions options_;
+  ScenarioTruth truth_;
+  SensorRig rig_;
+  Scene scene_;
+  Random radar_rng_;
+  Random camera_rng_;
+  std::optional<RadarSimulator> radar_;
+  std::optional<CameraSimulator> camera_;
+  double generated_until_s_ = 0.0;
+};
+
+/// The whole scenario at once. Asserts options.IsValid(nullptr); check it first for options from
+/// outside.
 Scenario GenerateScenario(const ScenarioOptions& options);
 
 }  // namespace radcal::sim

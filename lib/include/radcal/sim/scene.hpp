@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,12 +75,21 @@ struct ParkingLotOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// A room around `path_s` (positions the radar passes through, scene frame).
-Scene GenerateRoom(const RoomOptions& options, const std::vector<Eigen::Vector3d>& path_s,
-                   Random& rng);
+/// Called with each position of a path in turn; returning false ends the visit early.
+using PathVisitor = std::function<bool(const Eigen::Vector3d& p_s)>;
 
-/// A parking lot around `path_s`, with cars and poles kept clear of it.
-Scene GenerateParkingLot(const ParkingLotOptions& options,
-                         const std::vector<Eigen::Vector3d>& path_s, Random& rng);
+/// The positions the radar passes through (scene frame), visited in order, as often as the scene
+/// needs. A path may be a stored list or a trajectory sampled anew on every visit, so that the
+/// scene of an hour of motion needs no memory for its path.
+using ScenePath = std::function<void(const PathVisitor& visit)>;
+
+/// A path of stored positions; `path_s` must outlive the returned function.
+ScenePath StoredPath(const std::vector<Eigen::Vector3d>& path_s);
+
+/// A room around `path` (it must have at least one position).
+Scene GenerateRoom(const RoomOptions& options, const ScenePath& path, Random& rng);
+
+/// A parking lot around `path`, with cars and poles kept clear of it.
+Scene GenerateParkingLot(const ParkingLotOptions& options, const ScenePath& path, Random& rng);
 
 }  // namespace radcal::sim
