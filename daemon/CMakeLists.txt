@@ -12,3 +12,24 @@ target_include_directories(radcald_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(radcald_config PUBLIC radcal_core
                                      PRIVATE yaml-cpp radcal_serial radcal_compile_options)
+
+# radcald_runtime: the daemon's composition (channels, worker, estimator loop, state mapping),
+# everything of radcald but its main, so that tests drive it directly.
+find_package(Threads REQUIRED)
+add_library(radcald_runtime STATIC)
+target_sources(radcald_runtime PRIVATE src/calibration_worker.cpp)
+target_sources(radcald_runtime PRIVATE src/radar_channel.cpp)
+target_sources(radcald_runtime PRIVATE src/estimator.cpp)
+target_sources(radcald_runtime PRIVATE src/state_mapping.cpp)
+target_sources(radcald_runtime PRIVATE src/runtime_options.cpp)
+target_sources(radcald_runtime PRIVATE src/daemon.cpp)
+target_include_directories(radcald_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(radcald_runtime
+  PUBLIC radcald_config radcal_online radcal_state radcal_calib radcal_calib_json radcal_sources
+         radcal_platform radcal_replay Threads::Threads
+  PRIVATE spdlog::spdlog radcal_compile_options)
+
+add_executable(radcald src/radcald_main.cpp)
+target_compile_definitions(radcald PRIVATE RADCAL_VERSION="${PROJECT_VERSION}")
+target_link_libraries(radcald PRIVATE radcald_runtime radcal_command_line spdlog::spdlog
+                                      radcal_compile_options)

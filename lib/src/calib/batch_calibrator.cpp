@@ -805,14 +805,10 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     if (held->hold_rotation_about) {
       result.held_at_prior.push_back("rotation about " +
                                      CameraDirection(*held->hold_rotation_about));
-      result.held_directions.push_back(
-          {HeldDirection::Kind::kRotation, held->hold_rotation_about->normalized()});
     }
     if (held->hold_translation_along) {
       result.held_at_prior.push_back("translation along " +
                                      CameraDirection(*held->hold_translation_along));
-      result.held_directions.push_back(
-          {HeldDirection::Kind::kTranslation, held->hold_translation_along->normalized()});
     }
     std::string held_list;
     for (const std::string& direction : result.held_at_prior) {

@@ -147,7 +147,6 @@ void RefitOnTheStaticScene(const std::vector<RadarFrame>& radar_frames,
                                              report->azimuth_sigma_rad, report->elevation_sigma_rad,
                                              options.static_scene);
   report->static_scene_message = scene.message;
-  report->static_scene_refused = !scene.applied;
   Report(options, "static scene: " + scene.message);
   if (!scene.applied || scene.detections_unsupported == 0) return;
   CalibrationResult refit =

@@ -16,6 +16,7 @@
 // the spline, the Doppler's from the per-frame ego-velocity fits.
 #pragma once
 
+#include <atomic>
 #include <optional>
 #include <string>
 
@@ -100,6 +101,10 @@ struct BatchCalibrationOptions {
   /// initial guess, which at the true values is the Cramer-Rao bound the benchmark compares with.
   int max_iterations = 50;
   int num_threads = 1;
+  /// When set and true, the solve stops at its next iteration and the result is failed
+  /// ("cancelled"): a daemon shutting down does not wait for a solve to converge. The pipeline
+  /// (Calibrate) also checks it between its stages.
+  const std::atomic<bool>* cancel_requested = nullptr;
 
   IdentifiabilityOptions identifiability;
 

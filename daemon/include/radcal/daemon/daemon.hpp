@@ -1,0 +1,72 @@
+// Daemon: radcald's composition of its parts, from a configuration to a running service.
+//
+// It opens the state directory and resumes every radar's supervisor from it, opens the sources
+// the configuration (or the command line, for a replay) names, starts the calibration worker and
+// runs the estimator on the calling thread until a signal (SIGTERM, SIGINT) or, in replay, the end
+// of the inputs. Every event of every radar is logged, appended to the radar's history and
+// followed by its active.json, in that order, before the next measurement is taken.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "radcal/core/result.hpp"
+#include "radcal/daemon/daemon_config.hpp"
+#include "radcal/daemon/estimator.hpp"
+
+namespace radcal::daemon {
+
+/// What the command line adds to the configuration for a replay.
+struct ReplayInputs {
+  /// One recording per radar of the configuration, in order (a default configuration has one).
+  std::vector<std::filesystem::path> radar_files;
+  std::optional<ReplayFormat> radar_format;
+  std::filesystem::path camera_poses;
+  /// nullopt: as fast as possible (deterministic).
+  std::optional<double> speed;
+};
+
+struct DaemonCounters {
+  std::uint64_t events = 0;
+  std::uint64_t history_write_errors = 0;
+  std::uint64_t active_write_errors = 0;
+};
+
+class Daemon {
+ public:
+  /// Checks the configuration with the replay applied, opens the state directory and resumes from
+  /// it. Errors: an invalid configuration (every problem), an unusable state directory, a stored
+  /// state that does not fit the configuration.
+  static Result<std::unique_ptr<Daemon>> Create(DaemonConfig config,
+                                                std::optional<ReplayInputs> replay);
+
+  ~Daemon();
+
+  /// Opens the sources and runs until Stop() or the end of a replay. Errors: a source that
+  /// cannot be opened.
+  Status Run();
+  /// Ends Run() soon (any thread; not from a signal handler: use a signal thread).
+  void Stop();
+
+  const DaemonConfig& config() const { return config_; }
+  const std::filesystem::path& state_dir() const;
+  EstimatorStatus CurrentStatus() const;
+  DaemonCounters counters() const;
+
+ private:
+  explicit Daemon(DaemonConfig config);
+  void OnEvent(const ChannelEvent& event);
+
+  struct Parts;
+  DaemonConfig config_;
+  bool replay_ = false;
+  std::optional<double> replay_speed_;
+  std::unique_ptr<Parts> parts_;
+  std::atomic<bool> stop_requested_{false};
+};
+
+}  // namespace radcal::daemon
