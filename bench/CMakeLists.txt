@@ -42,3 +42,8 @@ add_executable(radcal_fiducial_bench fiducial_bench.cpp)
 target_link_libraries(radcal_fiducial_bench PRIVATE radcal_fiducial radcal_render
                                                     benchmark::benchmark_main
                                                     radcal_compile_options)
+
+add_executable(radcal_sliding_window_bench sliding_window_bench.cpp)
+target_link_libraries(radcal_sliding_window_bench PRIVATE radcal_online radcal_sim
+                                                          benchmark::benchmark_main
+                                                          radcal_compile_options)

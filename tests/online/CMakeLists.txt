@@ -1,2 +1,6 @@
 # tests for radcal_online: one executable per part of the module, each on plain inputs built in
 # the test (no solver runs), so that they take milliseconds.
+# The sliding window, its egomotion spline and the excitation monitor, on simulated motion.
+radcal_add_test(radcal_online_window_test
+  SOURCES online_pose_spline_test.cpp sliding_window_test.cpp excitation_monitor_test.cpp
+  LIBS radcal_online radcal_sim)

@@ -7,3 +7,7 @@ target_link_libraries(radcal_online
   PRIVATE radcal_compile_options)
 # The estimate of one window, built from its calibration report.
 target_sources(radcal_online PRIVATE calibration_estimate.cpp)
+# The sliding window of measurements, its egomotion spline and the excitation monitor.
+target_sources(radcal_online PRIVATE online_pose_spline.cpp)
+target_sources(radcal_online PRIVATE sliding_window.cpp)
+target_sources(radcal_online PRIVATE excitation_monitor.cpp)
