@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <utility>
 
 #include "format.hpp"
@@ -14,8 +15,11 @@ namespace {
 
 constexpr double kRadToDeg = 57.29577951308232;
 
-// Singular values of B_a^T B_b at least this close to 1 are a shared direction.
-constexpr double kSharedDirectionTolerance = 1e-6;
+// The held directions of a window are unit vectors: their singular values are 1 or 0.
+constexpr double kRankTolerance = 1e-6;
+
+// Two directions closer than this angle count as the same (kSameDirectionDeg in the header).
+const double kSameDirectionCosine = std::cos(kSameDirectionDeg * std::numbers::pi / 180.0);
 
 using internal::Format;
 
@@ -93,7 +97,7 @@ TangentBasis IdentifiedBasis(const std::vector<calib::HeldDirection>& held) {
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(directions, Eigen::ComputeFullU);
   const Eigen::VectorXd& singular = svd.singularValues();
   Eigen::Index rank = 0;
-  while (rank < singular.size() && singular[rank] > kSharedDirectionTolerance) ++rank;
+  while (rank < singular.size() && singular[rank] > kRankTolerance) ++rank;
   return svd.matrixU().rightCols(kTangentSize - rank);
 }
 
@@ -103,8 +107,21 @@ TangentBasis CommonSubspace(const TangentBasis& a, const TangentBasis& b) {
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a.transpose() * b, Eigen::ComputeFullU);
   const Eigen::VectorXd& cosines = svd.singularValues();
   Eigen::Index shared = 0;
-  while (shared < cosines.size() && cosines[shared] > 1.0 - kSharedDirectionTolerance) ++shared;
+  while (shared < cosines.size() && cosines[shared] > kSameDirectionCosine) ++shared;
   return a * svd.matrixU().leftCols(shared);
+}
+
+TangentBasis UnionSubspace(const TangentBasis& a, const TangentBasis& b) {
+  if (a.cols() + b.cols() == 0) return TangentBasis(kTangentSize, 0);
+  Eigen::MatrixXd both(kTangentSize, a.cols() + b.cols());
+  both << a, b;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(both, Eigen::ComputeFullU);
+  const Eigen::VectorXd& singular = svd.singularValues();
+  // A direction of b at angle theta from the span of a adds a singular value sqrt(1 - cos theta).
+  const double threshold = std::sqrt(1.0 - kSameDirectionCosine);
+  Eigen::Index rank = 0;
+  while (rank < singular.size() && singular[rank] > threshold) ++rank;
+  return svd.matrixU().leftCols(rank);
 }
 
 Result<CalibrationEstimate> EstimateFromReport(const calib::CalibrationReport& report,

@@ -90,9 +90,20 @@ void PlusInPlace(const Tangent& delta, CalibrationEstimate* estimate);
 /// rotation block, translation directions from the translation block). Empty `held`: identity.
 TangentBasis IdentifiedBasis(const std::vector<calib::HeldDirection>& held);
 
+/// The held axes of a window come from its motion (the car's direction of travel, its yaw axis)
+/// and wander by a few degrees from window to window. Directions of two subspaces closer than this
+/// angle count as one: windows that held nearly the same axis share neither the plane orthogonal
+/// to it in CommonSubspace (which would leave a single direction of it), nor add a barely
+/// determined direction along it in UnionSubspace.
+inline constexpr double kSameDirectionDeg = 5.0;
+
 /// An orthonormal basis of the directions in both subspaces spanned by the orthonormal bases `a`
-/// and `b` (may have 0 columns).
+/// and `b` (may have 0 columns): the principal directions of `a` within kSameDirectionDeg of `b`.
 TangentBasis CommonSubspace(const TangentBasis& a, const TangentBasis& b);
+
+/// An orthonormal basis of the directions spanned by the orthonormal bases `a` and `b` together;
+/// a direction of one within kSameDirectionDeg of the other's span adds nothing.
+TangentBasis UnionSubspace(const TangentBasis& a, const TangentBasis& b);
 
 /// The estimate of one window from its calibration report (the window in camera-clock time).
 /// Fails with kFailedPrecondition when the report is not ok or has no finite covariance of at
