@@ -25,5 +25,6 @@ int RunEgoVelocity(const Arguments& args);
 int RunRecordCan(const Arguments& args);
 int RunCalibrate(const Arguments& args);
 int RunCameraPoses(const Arguments& args);
+int RunTimeline(const Arguments& args);
 
 }  // namespace radcal::cli
