@@ -313,6 +313,11 @@ TEST(BatchCalibratorTest, HeldDirectionsKeepThePriorsValueAndVariance) {
   ASSERT_EQ(r.held_at_prior.size(), 2u);
   EXPECT_EQ(r.held_at_prior[0].rfind("rotation about camera (", 0), 0u) << r.held_at_prior[0];
   EXPECT_EQ(r.held_at_prior[1].rfind("translation along camera (", 0), 0u) << r.held_at_prior[1];
+  ASSERT_EQ(r.held_directions.size(), 2u);
+  EXPECT_EQ(r.held_directions[0].kind, HeldDirection::Kind::kRotation);
+  EXPECT_LE((r.held_directions[0].direction_c - about.normalized()).norm(), 1e-12);
+  EXPECT_EQ(r.held_directions[1].kind, HeldDirection::Kind::kTranslation);
+  EXPECT_LE((r.held_directions[1].direction_c - along.normalized()).norm(), 1e-12);
   EXPECT_NE(r.message.find("taken from the prior"), std::string::npos) << r.message;
 }
 

@@ -63,6 +63,22 @@ TEST(CalibrationPipelineTest, BackwardFacingRadarWithUnknownScaleNeedsNoGuess) {
   EXPECT_NE(progress.back().find("batch on the static scene: ok"), std::string::npos);
   EXPECT_GT(report.result.counts.detections_off_static_scene, 0u);
   EXPECT_NE(report.static_scene_message.find("removed"), std::string::npos);
+  EXPECT_FALSE(report.static_scene_refused);
+}
+
+// A static-scene check that tolerates no unsupported detection refuses on the simulator's 10 %
+// outliers: the report flags it, removes nothing and keeps stage 3's answer.
+TEST(CalibrationPipelineTest, StaticSceneRefusalIsFlagged) {
+  const sim::Scenario scenario =
+      sim::GenerateScenario(MakeScenarioOptions(TrajectoryProfile::kHandheld, 22, true, 10.0));
+  CalibrationOptions options = Options(true);
+  options.static_scene.max_unsupported_fraction = 0.0;
+  const CalibrationReport report = Calibrate(scenario.radar_frames, scenario.camera_poses, options);
+  ASSERT_EQ(report.result.status, CalibrationStatus::kOk) << report.result.message;
+  EXPECT_TRUE(report.static_scene_refused) << report.static_scene_message;
+  EXPECT_NE(report.static_scene_message.find("nothing removed"), std::string::npos)
+      << report.static_scene_message;
+  EXPECT_EQ(report.result.counts.detections_off_static_scene, 0u);
 }
 
 // A radar three times noisier than the options assume (0.16 against 0.05 m/s): the pipeline

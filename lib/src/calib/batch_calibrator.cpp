@@ -37,6 +37,18 @@
 namespace radcal::calib {
 namespace {
 
+// Ends a solve at its next iteration once the caller's flag is set (a daemon shutting down).
+class CancellationCallback final : public ceres::IterationCallback {
+ public:
+  explicit CancellationCallback(const std::atomic<bool>* cancel) : cancel_(cancel) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return cancel_ != nullptr && cancel_->load() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* cancel_;
+};
+
 using Clock = std::chrono::steady_clock;
 
 // Below this ratio of the smallest to the largest eigenvalue the information is treated as rank
@@ -655,6 +667,8 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
   // The bounds on tau and s are enforced by projection; the projected line search that Ceres
   // would add for bounded problems doubles the Jacobian evaluations without a better step.
   solver_options.max_num_line_search_step_size_iterations = 0;
+  CancellationCallback cancellation(options.cancel_requested);
+  if (options.cancel_requested != nullptr) solver_options.callbacks.push_back(&cancellation);
   ceres::Solver::Summary summary;
   const Clock::time_point t_solve = Clock::now();
   ceres::Solve(solver_options, &problem, &summary);
@@ -675,6 +689,11 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     for (const SegmentProblem& segment : segments) {
       result.parameters.segment_scales.push_back({segment.run.id, *segment.scale});
     }
+  }
+  if (options.cancel_requested != nullptr && options.cancel_requested->load()) {
+    result.solver.usable = false;
+    result.solver.total_time_s = SecondsSince(t_start);
+    return Failed(std::move(result), "cancelled");
   }
   if (!result.solver.usable) {
     result.solver.total_time_s = SecondsSince(t_start);
@@ -805,10 +824,14 @@ CalibrationResult CalibrateBatch(const std::vector<RadarFrame>& radar_frames,
     if (held->hold_rotation_about) {
       result.held_at_prior.push_back("rotation about " +
                                      CameraDirection(*held->hold_rotation_about));
+      result.held_directions.push_back(
+          {HeldDirection::Kind::kRotation, held->hold_rotation_about->normalized()});
     }
     if (held->hold_translation_along) {
       result.held_at_prior.push_back("translation along " +
                                      CameraDirection(*held->hold_translation_along));
+      result.held_directions.push_back(
+          {HeldDirection::Kind::kTranslation, held->hold_translation_along->normalized()});
     }
     std::string held_list;
     for (const std::string& direction : result.held_at_prior) {

@@ -23,6 +23,10 @@
 namespace radcal::calib {
 namespace {
 
+bool Cancelled(const CalibrationOptions& options) {
+  return options.batch.cancel_requested != nullptr && options.batch.cancel_requested->load();
+}
+
 void Report(const CalibrationOptions& options, const std::string& message) {
   if (options.progress) options.progress(message);
 }
@@ -147,6 +151,7 @@ void RefitOnTheStaticScene(const std::vector<RadarFrame>& radar_frames,
                                              report->azimuth_sigma_rad, report->elevation_sigma_rad,
                                              options.static_scene);
   report->static_scene_message = scene.message;
+  report->static_scene_refused = !scene.applied;
   Report(options, "static scene: " + scene.message);
   if (!scene.applied || scene.detections_unsupported == 0) return;
   CalibrationResult refit =
@@ -316,11 +321,16 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
   Report(options, std::string("batch: ") + ToString(options.batch.radar_residual) + " residual, " +
                       Fixed(1e3 * ToSeconds(options.batch.knot_spacing), 0) +
                       " ms knots, start from " + ToString(report.initial_guess_source));
+  if (Cancelled(options)) {
+    report.result.status = CalibrationStatus::kFailed;
+    report.result.message = "cancelled";
+    return report;
+  }
   report.result =
       CalibrateBatch(radar_frames, camera_poses, report.initial_guess, batch_options.batch);
   Report(options, std::string("batch: ") + ToString(report.result.status) + " after " +
                       Fixed(report.result.solver.total_time_s, 2) + " s");
-  if (report.result.ok() && options.static_scene.enabled) {
+  if (report.result.ok() && options.static_scene.enabled && !Cancelled(options)) {
     RefitOnTheStaticScene(radar_frames, camera_poses, batch_options, &report);
   }
   return report;

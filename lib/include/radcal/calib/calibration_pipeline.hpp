@@ -96,6 +96,10 @@ struct CalibrationReport {
   /// Stage 4: what the static-scene check removed, or why it removed nothing; empty when it did
   /// not run (stage 3 not ok, or disabled).
   std::string static_scene_message;
+  /// Stage 4 ran and refused: more of the checked detections than
+  /// StaticSceneOptions::max_unsupported_fraction have no static world point, so the trajectory
+  /// and calibration do not explain the radar's geometry (nothing was removed).
+  bool static_scene_refused = false;
   /// Wall time of every stage together [s] (result.solver has the last batch's alone).
   double total_time_s = 0.0;
 };

@@ -86,6 +86,15 @@ struct SolverSummary {
   double covariance_time_s = 0.0;
 };
 
+/// A direction held at the prior, as numbers (held_at_prior says the same in words).
+struct HeldDirection {
+  enum class Kind { kRotation, kTranslation };
+  Kind kind = Kind::kRotation;
+  /// Unit vector in the camera frame: the axis a of R_cr <- Exp(angle a) R_cr, or the direction
+  /// along which t_cr is held.
+  Eigen::Vector3d direction_c = Eigen::Vector3d::UnitZ();
+};
+
 struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::kFailed;
   /// Why the status is not ok, or what to watch (an offset near the edge of the window, ...).
@@ -99,6 +108,8 @@ struct CalibrationResult {
   /// (0.01, 0.00, 1.00)", "translation along camera (0.00, -1.00, 0.02)". Their estimate is the
   /// prior's and their variance the prior's.
   std::vector<std::string> held_at_prior;
+  /// The same directions as unit vectors, in the same order.
+  std::vector<HeldDirection> held_directions;
   Identifiability identifiability;
   ResidualStatistics residuals;
   DataCounts counts;
