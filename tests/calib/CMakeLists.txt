@@ -15,3 +15,5 @@ radcal_add_test(radcal_calib_pipeline_test SOURCES calibration_pipeline_test.cpp
 # scale segments: several camera trajectories with their own scales, one shared extrinsic.
 radcal_add_test(radcal_calib_segments_test SOURCES segmented_calibration_test.cpp
   LIBS radcal_calib radcal_radar radcal_sim)
+# result.json and the extrinsic files, shared by the radcal tool and the daemon.
+radcal_add_test(radcal_calib_json_test SOURCES calibration_json_test.cpp LIBS radcal_calib_json)

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "calibration_json.hpp"
 #include "command_line.hpp"
 #include "commands.hpp"
 #include "radar_log_options.hpp"
+#include "radcal/calib/calibration_json.hpp"
 #include "radcal/calib/calibration_pipeline.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
@@ -81,7 +81,7 @@ std::size_t KeepOrderedWithin(std::vector<T>* items, Timestamp begin, Timestamp 
 }
 
 Result<calib::ExtrinsicPrior> PriorFrom(const std::string& path) {
-  Result<ExtrinsicFile> file = ReadExtrinsicFile(path);
+  Result<calib::ExtrinsicFile> file = calib::ReadExtrinsicFile(path);
   if (!file.ok()) return file.error();
   calib::ExtrinsicPrior prior;
   prior.T_cr = file->T_cr;
@@ -111,7 +111,7 @@ void PrintAnswer(const calib::CalibrationResult& r, bool metric) {
   }
 }
 
-void PrintComparison(const calib::CalibrationParameters& p, const ExtrinsicFile& reference) {
+void PrintComparison(const calib::CalibrationParameters& p, const calib::ExtrinsicFile& reference) {
   const double rotation_error_deg =
       kRadToDeg * geometry::LogSO3<double>(p.T_cr.R * reference.T_cr.R.transpose()).norm();
   const Eigen::Vector3d dt = p.T_cr.t - reference.T_cr.t;
@@ -245,7 +245,7 @@ int RunCalibrate(const Arguments& args) {
     options.batch.prior = *prior;
   }
   if (auto guess_path = command_line.Value("--initial-guess")) {
-    Result<ExtrinsicFile> guess = ReadExtrinsicFile(*guess_path);
+    Result<calib::ExtrinsicFile> guess = calib::ReadExtrinsicFile(*guess_path);
     if (!guess.ok()) {
       std::fprintf(stderr, "radcal calibrate: --initial-guess %s\n",
                    guess.error().ToString().c_str());
@@ -257,9 +257,9 @@ int RunCalibrate(const Arguments& args) {
     start.scale = options.batch.metric ? 1.0 : guess->scale.value_or(1.0);
     options.initial_guess = start;
   }
-  std::optional<ExtrinsicFile> reference;
+  std::optional<calib::ExtrinsicFile> reference;
   if (auto reference_path = command_line.Value("--reference")) {
-    Result<ExtrinsicFile> file = ReadExtrinsicFile(*reference_path);
+    Result<calib::ExtrinsicFile> file = calib::ReadExtrinsicFile(*reference_path);
     if (!file.ok()) {
       std::fprintf(stderr, "radcal calibrate: --reference %s\n", file.error().ToString().c_str());
       return kExitFailure;
@@ -285,8 +285,8 @@ int RunCalibrate(const Arguments& args) {
     return kExitFailure;
   }
 
-  CalibrationInputs inputs{*radar_path, replay::ToString(radar->summary.format), *camera_path,
-                           *camera_format};
+  calib::CalibrationInputs inputs{*radar_path, replay::ToString(radar->summary.format),
+                                  *camera_path, *camera_format};
   std::size_t poses_backwards = 0;
   std::size_t radar_backwards = 0;
   if (!poses->empty()) {
@@ -310,7 +310,7 @@ int RunCalibrate(const Arguments& args) {
 
   const calib::CalibrationReport report = calib::Calibrate(radar->frames, *poses, options);
   const calib::CalibrationResult& r = report.result;
-  const std::string json = CalibrationResultJson(report, options, inputs).dump(2) + "\n";
+  const std::string json = calib::CalibrationResultJson(report, options, inputs).dump(2) + "\n";
   if (Status written = io::WriteFileAtomically(*out, json); !written.ok()) {
     std::fprintf(stderr, "radcal calibrate: %s\n", written.error().ToString().c_str());
     return kExitFailure;

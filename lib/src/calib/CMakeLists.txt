@@ -21,3 +21,10 @@ target_sources(radcal_calib PRIVATE calibration_pipeline.cpp)
 target_sources(radcal_calib PRIVATE camera_segment.cpp)
 # Which detections are a static world point seen again (multipath ghosts are not).
 target_sources(radcal_calib PRIVATE static_scene_check.cpp)
+# result.json and the extrinsic files (T_cam_radar): one piece of code for the radcal tool and the
+# daemon, which write the same objects.
+add_library(radcal_calib_json STATIC)
+target_sources(radcal_calib_json PRIVATE calibration_json.cpp)
+target_link_libraries(radcal_calib_json
+  PUBLIC radcal_calib nlohmann_json::nlohmann_json
+  PRIVATE radcal_compile_options)

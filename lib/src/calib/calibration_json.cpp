@@ -1,4 +1,4 @@
-#include "calibration_json.hpp"
+#include "radcal/calib/calibration_json.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
 
-namespace radcal::cli {
+namespace radcal::calib {
 namespace {
 
 using nlohmann::json;
@@ -86,7 +86,7 @@ std::optional<double> OptionalNumber(const json& object, const char* key) {
   return std::isfinite(value) ? std::optional<double>(value) : std::nullopt;
 }
 
-json ParametersJson(const calib::CalibrationParameters& p) {
+json ParametersJson(const CalibrationParameters& p) {
   return {{"T_cam_radar", ExtrinsicJson(p.T_cr)},
           {"time_offset_s", p.time_offset_s},
           {"scale", p.scale}};
@@ -94,7 +94,7 @@ json ParametersJson(const calib::CalibrationParameters& p) {
 
 // Standard deviations in user units: rotation about the camera axes in degrees (left
 // perturbation), translation in metres, tau in seconds, scale (absolute).
-json StddevJson(const calib::CalibrationResult& r) {
+json StddevJson(const CalibrationResult& r) {
   const Eigen::VectorXd& s = r.stddev;
   json out = {{"rotation_deg", Vector(kRadToDeg * s.head<3>())},
               {"translation_m", Vector(s.segment<3>(3))},
@@ -103,8 +103,8 @@ json StddevJson(const calib::CalibrationResult& r) {
   return out;
 }
 
-json ClosedFormJson(const calib::ClosedFormResult& cf) {
-  return {{"status", calib::ToString(cf.status)},
+json ClosedFormJson(const ClosedFormResult& cf) {
+  return {{"status", ToString(cf.status)},
           {"T_cam_radar", ExtrinsicJson(geometry::SE3<double>{cf.R_cr, cf.t_cr_m})},
           {"time_offset_s", cf.time_offset_s},
           {"scale", cf.scale},
@@ -164,22 +164,21 @@ Result<ExtrinsicFile> ReadExtrinsicFile(const std::filesystem::path& path) {
   return file;
 }
 
-json CalibrationResultJson(const calib::CalibrationReport& report,
-                           const calib::CalibrationOptions& options,
+json CalibrationResultJson(const CalibrationReport& report, const CalibrationOptions& options,
                            const CalibrationInputs& inputs) {
-  const calib::CalibrationResult& r = report.result;
+  const CalibrationResult& r = report.result;
   json out;
   out["format"] = "radcal.calibration";
   out["format_version"] = 1;
-  out["status"] = calib::ToString(r.status);
+  out["status"] = ToString(r.status);
   out["message"] = r.message;
   out["conventions"] =
       "T_cam_radar maps radar-frame points into the camera frame (p_c = R p_r + t); a radar "
       "measurement stamped t happened at camera-clock time t + time_offset_s; metric length = "
       "scale x camera length; rotation uncertainty is about the camera axes (left perturbation)";
 
-  const bool ok = r.status == calib::CalibrationStatus::kOk;
-  const bool degenerate = r.status == calib::CalibrationStatus::kDegenerate;
+  const bool ok = r.status == CalibrationStatus::kOk;
+  const bool degenerate = r.status == CalibrationStatus::kDegenerate;
   out["T_cam_radar"] = ok ? ExtrinsicJson(r.parameters.T_cr) : json(nullptr);
   out["time_offset_s"] = ok ? json(r.parameters.time_offset_s) : json(nullptr);
   out["scale"] = ok ? json(r.parameters.scale) : json(nullptr);
@@ -198,7 +197,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
   json segments = json::array();
   if (ok) {
     for (std::size_t i = 0; i < r.parameters.segment_scales.size(); ++i) {
-      const calib::SegmentScale& segment = r.parameters.segment_scales[i];
+      const SegmentScale& segment = r.parameters.segment_scales[i];
       const Eigen::Index index = 7 + static_cast<Eigen::Index>(i);
       const bool has_stddev = !options.batch.metric && r.has_covariance && index < r.stddev.size();
       segments.push_back({{"segment", segment.segment},
@@ -208,7 +207,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
   }
   out["segment_scales"] = ok ? segments : json(nullptr);
 
-  const calib::Identifiability& id = r.identifiability;
+  const Identifiability& id = r.identifiability;
   out["identifiability"] = {{"identifiable", id.identifiable},
                             {"parameters", id.parameter_names},
                             {"singular_values", Vector(id.singular_values)},
@@ -236,7 +235,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
                    {"initial_cost", r.solver.initial_cost},
                    {"final_cost", r.solver.final_cost},
                    {"total_time_s", r.solver.total_time_s}};
-  json initialisation = {{"source", calib::ToString(report.initial_guess_source)}};
+  json initialisation = {{"source", ToString(report.initial_guess_source)}};
   if (report.closed_form) {
     initialisation["closed_form"] = ClosedFormJson(*report.closed_form);
   } else {
@@ -265,7 +264,7 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
   out["radar_noise"] = radar_noise;
   out["static_scene"] = {{"enabled", options.static_scene.enabled},
                          {"message", report.static_scene_message}};
-  out["settings"] = {{"radar_residual", calib::ToString(options.batch.radar_residual)},
+  out["settings"] = {{"radar_residual", ToString(options.batch.radar_residual)},
                      {"knot_spacing_s", ToSeconds(options.batch.knot_spacing)},
                      {"time_offset_window_s", options.batch.time_offset_window_s},
                      {"prior", options.batch.prior.has_value()}};
@@ -278,4 +277,4 @@ json CalibrationResultJson(const calib::CalibrationReport& report,
   return out;
 }
 
-}  // namespace radcal::cli
+}  // namespace radcal::calib

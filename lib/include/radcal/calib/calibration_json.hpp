@@ -1,6 +1,10 @@
 // The JSON files of a calibration: result.json written by `radcal calibrate`, and the extrinsic
 // files it reads (--prior, --initial-guess, --reference).
 //
+// A library of its own (radcal_calib_json) so that the tool and the daemon write the same objects:
+// the daemon's state files and history carry result.json objects, and anything either writes can
+// be handed back to the other.
+//
 // One object shape carries an extrinsic everywhere, so that any result.json, and the truth.json
 // of `radcal simulate`, can be handed back as a prior, a start or a reference:
 //   "T_cam_radar": { "rotation_matrix": [[r00, r01, r02], [...], [...]],   (row-major R_cr)
@@ -22,7 +26,7 @@
 #include "radcal/core/result.hpp"
 #include "radcal/geometry/se3.hpp"
 
-namespace radcal::cli {
+namespace radcal::calib {
 
 /// The "T_cam_radar" object of an extrinsic.
 nlohmann::json ExtrinsicJson(const geometry::SE3<double>& T_cr);
@@ -41,7 +45,7 @@ struct ExtrinsicFile {
 /// be a rotation to 1e-6) or quaternion_wxyz (normalised); when it gives both they must agree.
 Result<ExtrinsicFile> ReadExtrinsicFile(const std::filesystem::path& path);
 
-/// What `radcal calibrate` used, recorded in result.json beside the answer.
+/// What a calibration used, recorded in result.json beside the answer.
 struct CalibrationInputs {
   std::string radar_path;
   std::string radar_format;
@@ -54,8 +58,8 @@ struct CalibrationInputs {
 /// result.json. For status ok the answer is in T_cam_radar / time_offset_s / scale; for degenerate
 /// those are null and the best numbers go to "unreliable_estimate", so that nothing reading only
 /// the main fields can take a degenerate window for an answer; for failed there are no numbers.
-nlohmann::json CalibrationResultJson(const calib::CalibrationReport& report,
-                                     const calib::CalibrationOptions& options,
+nlohmann::json CalibrationResultJson(const CalibrationReport& report,
+                                     const CalibrationOptions& options,
                                      const CalibrationInputs& inputs);
 
-}  // namespace radcal::cli
+}  // namespace radcal::calib
