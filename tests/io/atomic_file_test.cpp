@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -99,6 +101,48 @@ TEST(WriteFileAtomically, RepeatedWritesLeaveOnlyTheLastVersion) {
   }
   EXPECT_EQ(ReadWholeFile(path), "49");
   EXPECT_EQ(folder.Entries(), (std::set<std::string>{"state.txt"}));
+}
+
+/// The id of a process that has exited and been reaped, so that no process has it (until the
+/// system reuses it, which takes the whole pid range).
+pid_t ExitedProcessId() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+TEST(RemoveStaleTemporaryFiles, RemovesOnlyTheTemporariesOfDeadWritersOfThatFile) {
+  TempFolder folder;
+  const auto path = folder.path() / "active.json";
+  WriteWholeFile(path, "current");
+  const std::string dead = std::to_string(ExitedProcessId());
+  const std::string alive = std::to_string(::getpid());
+  WriteWholeFile(folder.path() / (".active.json.tmp." + dead + ".0.123"), "torn");
+  WriteWholeFile(folder.path() / (".active.json.tmp." + dead + ".7.9"), "torn");
+  // A write in progress in a living process, another file's temporary and look-alikes stay.
+  WriteWholeFile(folder.path() / (".active.json.tmp." + alive + ".1.5"), "in progress");
+  WriteWholeFile(folder.path() / (".other.json.tmp." + dead + ".0.1"), "other");
+  WriteWholeFile(folder.path() / ".active.json.tmp.notapid.0.1", "x");
+  WriteWholeFile(folder.path() / (".active.json.tmp." + dead), "x");
+
+  const Result<std::size_t> removed = RemoveStaleTemporaryFiles(path);
+  ASSERT_TRUE(removed.ok()) << removed.error().ToString();
+  EXPECT_EQ(*removed, 2u);
+  EXPECT_EQ(folder.Entries(),
+            (std::set<std::string>{"active.json", ".active.json.tmp." + alive + ".1.5",
+                                   ".other.json.tmp." + dead + ".0.1",
+                                   ".active.json.tmp.notapid.0.1", ".active.json.tmp." + dead}));
+  EXPECT_EQ(ReadWholeFile(path), "current");
+}
+
+TEST(RemoveStaleTemporaryFiles, MissingFolderIsNotFound) {
+  TempFolder folder;
+  const Result<std::size_t> removed =
+      RemoveStaleTemporaryFiles(folder.path() / "no_such_folder" / "active.json");
+  ASSERT_FALSE(removed.ok());
+  EXPECT_EQ(removed.error().code, ErrorCode::kNotFound);
 }
 
 }  // namespace

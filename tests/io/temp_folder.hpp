@@ -9,21 +9,12 @@
 #include <system_error>
 
 #include "../support/temp_folder.hpp"
+#include "../support/whole_files.hpp"
 
 namespace radcal::io::testing {
 
+using radcal::testing::ReadWholeFile;
 using radcal::testing::TempFolder;
-
-inline std::string ReadWholeFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string contents(std::filesystem::file_size(path), '\0');
-  in.read(contents.data(), static_cast<std::streamsize>(contents.size()));
-  return contents;
-}
-
-inline void WriteWholeFile(const std::filesystem::path& path, const std::string& contents) {
-  std::ofstream out(path, std::ios::binary);
-  out << contents;
-}
+using radcal::testing::WriteWholeFile;
 
 }  // namespace radcal::io::testing

@@ -4,8 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <random>
 #include <string>
 #include <system_error>
@@ -16,11 +18,6 @@ namespace {
 
 std::string ErrnoText(int error_number) {
   return std::generic_category().message(error_number);
-}
-
-Error OsError(const std::filesystem::path& path, std::string_view step, int error_number) {
-  const ErrorCode code = error_number == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIoError;
-  return Error{code, path.string() + ": " + std::string(step) + ": " + ErrnoText(error_number)};
 }
 
 /// Closes the descriptor and removes the temporary file unless Release() was called.
@@ -50,15 +47,21 @@ class TemporaryFile {
   std::filesystem::path path_;
 };
 
+/// ".<file>.tmp.": how every temporary name for `path` begins.
+std::string TemporaryPrefixFor(const std::filesystem::path& path) {
+  // Built by appending: GCC 12 reports a false -Wrestrict on `"." + std::string`.
+  std::string prefix = ".";
+  prefix += path.filename().string();
+  prefix += ".tmp.";
+  return prefix;
+}
+
 /// A name no other writer uses at the same time: the process id, a per-process counter and a
 /// random number, so that two threads, two processes or a stale file from a crash never collide.
 std::filesystem::path TemporaryNameFor(const std::filesystem::path& path) {
   static std::atomic<std::uint64_t> counter{0};
   thread_local std::mt19937_64 random_bits{std::random_device{}()};
-  // Built by appending: GCC 12 reports a false -Wrestrict on `"." + std::string`.
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".tmp.";
+  std::string name = TemporaryPrefixFor(path);
   name += std::to_string(::getpid());
   name += '.';
   name += std::to_string(counter.fetch_add(1));
@@ -82,19 +85,6 @@ Status WriteAll(int fd, const char* data, std::size_t size, const std::filesyste
   return Status::Ok();
 }
 
-/// Makes the rename durable: the directory entry lives in the folder, not in the file.
-Status SyncFolder(const std::filesystem::path& folder, const std::filesystem::path& path) {
-  const int dir_fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd < 0) return OsError(path, "open folder for fsync", errno);
-  const int result = ::fsync(dir_fd);
-  const int sync_errno = errno;
-  ::close(dir_fd);
-  // Some file systems cannot fsync a directory; the data itself is already synced.
-  if (result != 0 && sync_errno != EINVAL && sync_errno != EROFS) {
-    return OsError(path, "fsync folder", sync_errno);
-  }
-  return Status::Ok();
-}
 
 Status WriteBytes(const std::filesystem::path& path, const char* data, std::size_t size) {
   if (path.filename().empty()) {
@@ -122,7 +112,21 @@ Status WriteBytes(const std::filesystem::path& path, const char* data, std::size
     return OsError(path, "rename temporary file over it", errno);
   }
   temporary.ForgetPath();
-  return SyncFolder(folder, path);
+  return SyncFolder(folder);
+}
+
+/// Whether `name` is a temporary name for a file (after `prefix`: "<pid>.<counter>.<random>") of
+/// a process that no longer exists.
+bool IsStaleTemporaryName(std::string_view name, std::string_view prefix) {
+  if (name.size() <= prefix.size() || name.substr(0, prefix.size()) != prefix) return false;
+  name.remove_prefix(prefix.size());
+  const std::string_view digits = name.substr(0, name.find('.'));
+  const bool is_number =
+      !digits.empty() && digits.size() <= 9 &&
+      std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!is_number || digits.size() == name.size()) return false;
+  const auto pid = static_cast<pid_t>(std::stol(std::string(digits)));
+  return pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH;
 }
 
 }  // namespace
@@ -135,6 +139,45 @@ Status WriteFileAtomically(const std::filesystem::path& path,
                            std::span<const std::uint8_t> contents) {
   // Bytes and chars have the same object representation; write(2) takes either.
   return WriteBytes(path, reinterpret_cast<const char*>(contents.data()), contents.size());
+}
+
+Result<std::size_t> RemoveStaleTemporaryFiles(const std::filesystem::path& path) {
+  if (path.filename().empty()) {
+    return Error{ErrorCode::kInvalidArgument, path.string() + ": not a file name"};
+  }
+  const std::filesystem::path folder =
+      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const std::string prefix = TemporaryPrefixFor(path);
+  std::size_t removed = 0;
+  std::error_code error;
+  for (std::filesystem::directory_iterator it(folder, error), end; !error && it != end;
+       it.increment(error)) {
+    if (!IsStaleTemporaryName(it->path().filename().string(), prefix)) continue;
+    if (::unlink(it->path().c_str()) != 0) {
+      if (errno == ENOENT) continue;  // removed by someone else meanwhile
+      return OsError(it->path(), "remove stale temporary file", errno);
+    }
+    ++removed;
+  }
+  if (error) return OsError(folder, "list folder", error.value());
+  return removed;
+}
+
+Status SyncFolder(const std::filesystem::path& folder) {
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return OsError(folder, "open folder for fsync", errno);
+  const int result = ::fsync(fd);
+  const int sync_errno = errno;
+  ::close(fd);
+  if (result != 0 && sync_errno != EINVAL && sync_errno != EROFS) {
+    return OsError(folder, "fsync folder", sync_errno);
+  }
+  return Status::Ok();
+}
+
+Error OsError(const std::filesystem::path& path, std::string_view step, int error_number) {
+  const ErrorCode code = error_number == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIoError;
+  return Error{code, path.string() + ": " + std::string(step) + ": " + ErrnoText(error_number)};
 }
 
 }  // namespace radcal::io

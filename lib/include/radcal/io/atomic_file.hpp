@@ -8,6 +8,9 @@
 // durable. A reader sees the old file or the new one, never a mix. On any failure the temporary
 // file is removed and the destination is left untouched.
 //
+// A process killed in the middle of a write leaves its temporary file behind (the destination is
+// untouched); RemoveStaleTemporaryFiles deletes those of processes that no longer exist.
+//
 // The new file gets the permissions 0666 filtered by the process umask, like any newly created
 // file; it does not inherit the permissions of the file it replaces. If the destination is a
 // symbolic link, the link itself is replaced by a regular file (rename semantics).
@@ -31,5 +34,21 @@ Status WriteFileAtomically(const std::filesystem::path& path, std::string_view c
 /// The same for binary contents.
 Status WriteFileAtomically(const std::filesystem::path& path,
                            std::span<const std::uint8_t> contents);
+
+/// Removes the temporary files that WriteFileAtomically left beside `path` when its process died
+/// in the middle of a write: those named for `path` whose writing process no longer exists (the
+/// temporary name carries the writer's process id). Returns how many it removed.
+/// Errors: kNotFound if the folder does not exist, kIoError when it cannot be listed or a stale
+/// file cannot be removed.
+Result<std::size_t> RemoveStaleTemporaryFiles(const std::filesystem::path& path);
+
+/// fsync of a folder, so that the names created, renamed or removed in it are durable (the
+/// directory entry lives in the folder, not in the file). File systems that cannot fsync a folder
+/// (EINVAL, EROFS) are not an error: the data itself is synced by then.
+Status SyncFolder(const std::filesystem::path& folder);
+
+/// "<path>: <step>: <strerror>", kNotFound for ENOENT, else kIoError: the error of one failed
+/// operating-system step on a file.
+Error OsError(const std::filesystem::path& path, std::string_view step, int error_number);
 
 }  // namespace radcal::io
