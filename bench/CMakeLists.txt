@@ -7,7 +7,7 @@ add_executable(radcal_ti_uart_bench ti_uart_bench.cpp)
 target_link_libraries(radcal_ti_uart_bench PRIVATE radcal_ti_mmwave radcal_io benchmark::benchmark_main
                                                    radcal_compile_options)
 target_compile_definitions(radcal_ti_uart_bench PRIVATE
-  RADCAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  RADCAL_SHARED_DATA_DIR="${RADCAL_TEST_DATA_DIR}")
 
 add_executable(radcal_ego_velocity_bench ego_velocity_bench.cpp)
 target_link_libraries(radcal_ego_velocity_bench PRIVATE radcal_radar radcal_sim

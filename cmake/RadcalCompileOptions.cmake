@@ -26,8 +26,13 @@ if(RADCAL_SANITIZE)
   target_link_options(radcal_compile_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+# The folder of the real captures (RADCAL_TEST_DATA_DIR, RADCAL_TEST_DATA_FOUND), which every
+# test executable is given and the fuzz seed runs use.
+include(RadcalTestData)
+
 # radcal_add_test(<name> SOURCES <files...> LIBS <targets...>)
-# One GoogleTest executable per module; cases are discovered so ctest shows each.
+# One GoogleTest executable per module; cases are discovered so ctest shows each. Tests read the
+# real captures through tests/support/test_data.hpp.
 function(radcal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -35,6 +40,6 @@ function(radcal_add_test name)
                                         radcal_compile_options)
   target_compile_definitions(${name} PRIVATE
     RADCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    RADCAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    RADCAL_TEST_DATA_DIR="${RADCAL_TEST_DATA_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

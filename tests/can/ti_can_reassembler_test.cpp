@@ -7,6 +7,7 @@
 #include <random>
 #include <set>
 
+#include "../support/test_data.hpp"
 #include "can_test_support.hpp"
 #include "radcal/can/ti_can_encoder.hpp"
 #include "radcal/can/ti_can_radar_decoder.hpp"
@@ -126,7 +127,8 @@ TEST(TiCanRoundTrip, PacketBytesComeBackExactlyIncludingPadding) {
 /// The real SDK 3.3 capture (TLV types 1, 7, 2, 6 and zero-object frames): every packet cut out
 /// of the UART stream travels over CAN-FD and comes back byte for byte.
 TEST(TiCanRoundTrip, RealCapturePacketsSurviveCan) {
-  std::ifstream in(std::string(RADCAL_SHARED_DATA_DIR) + "/ti-uart/xwr68xx_sdk3.3_oob_stream.dat",
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
+  std::ifstream in(radcal::testing::TestDataPath("ti-uart/xwr68xx_sdk3.3_oob_stream.dat"),
                    std::ios::binary);
   ASSERT_TRUE(in.good());
   const std::vector<std::uint8_t> stream((std::istreambuf_iterator<char>(in)),

@@ -1,5 +1,5 @@
 // Replay of every recorded radar format: format detection, the known facts of the real captures
-// (shared/data/README.md), and the ego-velocity estimator on the real ROS bag.
+// (the README.md of the test data), and the ego-velocity estimator on the real ROS bag.
 #include "radcal/replay/radar_log.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "../support/test_data.hpp"
 #include "radcal/radar/doppler_noise_estimator.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
@@ -21,12 +22,12 @@ namespace fs = std::filesystem;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
 
-const fs::path kData = RADCAL_SHARED_DATA_DIR;
-const fs::path kOobCapture = kData / "ti-uart/xwr68xx_sdk3.3_oob_stream.dat";
-const fs::path kChunks = kData / "ti-uart/awr1843_sdk3.6_host_timestamped_chunks.bin";
-const fs::path kPeopleCounting = kData / "ti-uart/iwr6843_people_counting_3d_sdk3.5.bin";
-const fs::path kVitalSigns = kData / "ti-uart/xwr1642_sdk2.0_vital_signs.bin";
-const fs::path kBag = kData / "rosbag/iwr6843aop_imu_demo.bag";
+using radcal::testing::TestDataPath;
+const fs::path kOobCapture = TestDataPath("ti-uart/xwr68xx_sdk3.3_oob_stream.dat");
+const fs::path kChunks = TestDataPath("ti-uart/awr1843_sdk3.6_host_timestamped_chunks.bin");
+const fs::path kPeopleCounting = TestDataPath("ti-uart/iwr6843_people_counting_3d_sdk3.5.bin");
+const fs::path kVitalSigns = TestDataPath("ti-uart/xwr1642_sdk2.0_vital_signs.bin");
+const fs::path kBag = TestDataPath("rosbag/iwr6843aop_imu_demo.bag");
 
 RadarLog ReadOrDie(const fs::path& path, RadarLogOptions options = {}) {
   auto log = ReadRadarLog(path, options);
@@ -35,6 +36,7 @@ RadarLog ReadOrDie(const fs::path& path, RadarLogOptions options = {}) {
 }
 
 TEST(RadarLog, DetectsTheFormatOfEveryRealCapture) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   EXPECT_EQ(*DetectRadarLogFormat(kOobCapture), RadarLogFormat::kTiUart);
   EXPECT_EQ(*DetectRadarLogFormat(kPeopleCounting), RadarLogFormat::kTiUart);
   EXPECT_EQ(*DetectRadarLogFormat(kVitalSigns), RadarLogFormat::kTiUart);
@@ -43,6 +45,7 @@ TEST(RadarLog, DetectsTheFormatOfEveryRealCapture) {
 }
 
 TEST(RadarLog, OutOfBoxCaptureIsStampedFromTheCycleCounter) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kOobCapture);
   EXPECT_EQ(log.summary.framing, "TI out-of-box demo");
   ASSERT_EQ(log.frames.size(), 101u);
@@ -63,6 +66,7 @@ TEST(RadarLog, OutOfBoxCaptureIsStampedFromTheCycleCounter) {
 }
 
 TEST(RadarLog, PeopleCountingFramingIsChosenForItsCapture) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kPeopleCounting);
   EXPECT_EQ(log.summary.framing, "TI People Counting");
   EXPECT_EQ(log.frames.size(), 992u);
@@ -72,6 +76,7 @@ TEST(RadarLog, PeopleCountingFramingIsChosenForItsCapture) {
 }
 
 TEST(RadarLog, HostTimestampedChunksKeepTheHostClock) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kChunks);
   EXPECT_EQ(log.frames.size(), 63u);
   EXPECT_EQ(log.summary.truncated_frames, 82u);
@@ -84,6 +89,7 @@ TEST(RadarLog, HostTimestampedChunksKeepTheHostClock) {
 }
 
 TEST(RadarLog, RosbagGivesAllScansAndPoints) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kBag);
   EXPECT_EQ(log.summary.framing, "sensor_msgs/PointCloud2 on /ti_mmwave/radar_scan_pcl");
   EXPECT_EQ(log.summary.frames, 412u);
@@ -100,6 +106,7 @@ TEST(RadarLog, RosbagGivesAllScansAndPoints) {
 // rest), and consecutive estimates 0.1 s apart must be continuous: a handheld rig accelerates
 // by well under 5 m/s^2, so the velocity changes by less than 0.5 m/s from scan to scan.
 TEST(RadarLog, EgoVelocityOnTheRealBagIsCompleteAndContinuous) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kBag);
   radar::EgoVelocityEstimator estimator(radar::EgoVelocityOptions{});
   std::size_t moving = 0;
@@ -125,6 +132,7 @@ TEST(RadarLog, EgoVelocityOnTheRealBagIsCompleteAndContinuous) {
 // the Doppler noise without it no larger than with it. Measured: 0.042 m/s, 0.040 m/s without
 // an azimuth noise of 0.91 deg; the elevation noise does not show.
 TEST(RadarLog, RealBagShowsItsAzimuthNoise) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const RadarLog log = ReadOrDie(kBag);
   const Result<radar::DopplerNoiseEstimate> noise = radar::EstimateDopplerNoise(log.frames, {});
   ASSERT_TRUE(noise.ok()) << noise.error().ToString();
@@ -136,7 +144,7 @@ TEST(RadarLog, RealBagShowsItsAzimuthNoise) {
 }
 
 TEST(RadarLog, MissingAndUnknownFilesGiveClearErrors) {
-  const auto missing = ReadRadarLog(kData / "no-such-file.bin", {});
+  const auto missing = ReadRadarLog(TestDataPath("no-such-file.bin"), {});
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
 

@@ -10,4 +10,5 @@ radcal_add_test(radcal_rosbag_test
 radcal_add_fuzzer(rosbag
   SOURCES rosbag_fuzz.cpp
   LIBS radcal_rosbag
-  SEEDS ${PROJECT_SOURCE_DIR}/../shared/data/rosbag/iwr6843aop_imu_demo.bag)
+  SEEDS ${RADCAL_TEST_DATA_DIR}/rosbag/iwr6843aop_imu_demo.bag
+  SEEDS_FROM_TEST_DATA)

@@ -1,4 +1,4 @@
-// The real sample bag (../shared/data/rosbag/iwr6843aop_imu_demo.bag, facts in its README):
+// The real sample bag (rosbag/iwr6843aop_imu_demo.bag of the test data, facts in its README):
 // a handheld IWR6843AOP + IMU rig recorded with ti_mmwave_rospkg.
 #include <gtest/gtest.h>
 
@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/test_data.hpp"
 #include "radcal/rosbag/bag.hpp"
 #include "radcal/rosbag/point_cloud2.hpp"
 
@@ -13,12 +14,13 @@ namespace radcal::rosbag {
 namespace {
 
 const std::string kSampleBag =
-    std::string(RADCAL_SHARED_DATA_DIR) + "/rosbag/iwr6843aop_imu_demo.bag";
+    radcal::testing::TestDataPath("rosbag/iwr6843aop_imu_demo.bag").string();
 const std::string kRadarTopic = "/ti_mmwave/radar_scan_pcl";
 
 class SampleBag : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    if (!radcal::testing::HasTestData()) return;
     Result<Bag> bag = Bag::Open(kSampleBag);
     ASSERT_TRUE(bag.ok()) << bag.error().ToString();
     bag_ = new Bag(std::move(*bag));
@@ -27,6 +29,7 @@ class SampleBag : public ::testing::Test {
     delete bag_;
     bag_ = nullptr;
   }
+  void SetUp() override { RADCAL_SKIP_WITHOUT_TEST_DATA(); }
   static const Bag& bag() { return *bag_; }
 
  private:

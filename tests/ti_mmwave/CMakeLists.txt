@@ -8,11 +8,12 @@ radcal_add_test(radcal_ti_mmwave_test
   LIBS radcal_ti_mmwave radcal_io)
 
 set(RADCAL_TI_UART_SEEDS
-  ${PROJECT_SOURCE_DIR}/../shared/data/ti-uart/xwr68xx_sdk3.3_oob_stream.dat
-  ${PROJECT_SOURCE_DIR}/../shared/data/ti-uart/xwr1642_sdk2.0_vital_signs.bin
-  ${PROJECT_SOURCE_DIR}/../shared/data/ti-uart/iwr6843_people_counting_3d_sdk3.5.bin
-  ${PROJECT_SOURCE_DIR}/../shared/data/ti-uart/awr1843_sdk3.6_host_timestamped_chunks.bin)
+  ${RADCAL_TEST_DATA_DIR}/ti-uart/xwr68xx_sdk3.3_oob_stream.dat
+  ${RADCAL_TEST_DATA_DIR}/ti-uart/xwr1642_sdk2.0_vital_signs.bin
+  ${RADCAL_TEST_DATA_DIR}/ti-uart/iwr6843_people_counting_3d_sdk3.5.bin
+  ${RADCAL_TEST_DATA_DIR}/ti-uart/awr1843_sdk3.6_host_timestamped_chunks.bin)
 radcal_add_fuzzer(ti_uart
   SOURCES ti_uart_fuzz.cpp
   LIBS radcal_ti_mmwave
-  SEEDS ${RADCAL_TI_UART_SEEDS})
+  SEEDS ${RADCAL_TI_UART_SEEDS}
+  SEEDS_FROM_TEST_DATA)

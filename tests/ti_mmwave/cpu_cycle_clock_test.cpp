@@ -108,6 +108,7 @@ TEST(CpuCycleClock, ReturnsHostTimeDuringWarmUp) {
 }
 
 TEST(CpuCycleClock, Awr1843CaptureCounterRunsAt200MHz) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   Result<HostTimestampedChunkReader> reader = HostTimestampedChunkReader::Open(
       testing::CapturePath("awr1843_sdk3.6_host_timestamped_chunks.bin"));
   ASSERT_TRUE(reader.ok());

@@ -11,13 +11,16 @@
 #include <string>
 #include <vector>
 
+#include "../support/test_data.hpp"
 #include "radcal/io/byte_capture.hpp"
 #include "radcal/ti_mmwave/uart_frame_decoder.hpp"
 
 namespace radcal::ti_mmwave::testing {
 
+/// A TI UART capture of the data folder (tests that read one start with
+/// RADCAL_SKIP_WITHOUT_TEST_DATA()).
 inline std::filesystem::path CapturePath(const std::string& name) {
-  return std::filesystem::path(RADCAL_SHARED_DATA_DIR) / "ti-uart" / name;
+  return ::radcal::testing::TestDataPath("ti-uart/" + name);
 }
 
 inline std::vector<std::uint8_t> ReadCapture(const std::string& name) {

@@ -79,6 +79,7 @@ void ExpectSameOutput(const Decoded& expected, const Decoded& actual) {
 }
 
 TEST(UartFrameDecoderCapture, Xwr68xxSdk33) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> bytes = ReadCapture(kXwr68xx);
   const Decoded decoded = DecodeWhole(bytes, UartDecoderOptions{});
   EXPECT_EQ(decoded.stats.frames, 101U);
@@ -127,6 +128,7 @@ TEST(UartFrameDecoderCapture, Xwr68xxSdk33) {
 }
 
 TEST(UartFrameDecoderCapture, Xwr1642Sdk20VitalSigns) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> bytes = ReadCapture(kXwr1642);
   const Decoded decoded = DecodeWhole(bytes, UartDecoderOptions{});
   EXPECT_EQ(decoded.stats.frames, 248U);
@@ -144,6 +146,7 @@ TEST(UartFrameDecoderCapture, Xwr1642Sdk20VitalSigns) {
 }
 
 TEST(UartFrameDecoderCapture, PeopleCounting3d) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> bytes = ReadCapture(kPeopleCounting);
   const Decoded decoded = DecodeWhole(bytes, PeopleCountingOptions());
   EXPECT_EQ(decoded.stats.frames, 992U);
@@ -192,6 +195,7 @@ TEST(UartFrameDecoderCapture, PeopleCounting3d) {
 }
 
 TEST(UartFrameDecoderCapture, Awr1843HostTimestampedChunks) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   Result<HostTimestampedChunkReader> reader =
       HostTimestampedChunkReader::Open(testing::CapturePath(kAwr1843Chunks));
   ASSERT_TRUE(reader.ok()) << reader.error().ToString();
@@ -234,6 +238,7 @@ TEST(UartFrameDecoderCapture, Awr1843HostTimestampedChunks) {
 }
 
 TEST(UartFrameDecoder, RandomChunkSizesGiveIdenticalOutput) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   struct Case {
     std::vector<std::uint8_t> bytes;
     UartDecoderOptions options;
@@ -289,6 +294,7 @@ TEST(UartFrameDecoder, DefaultLineRateIs921600Baud8N1) {
 }
 
 TEST(UartFrameDecoder, GarbagePrefixesAreSkipped) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> clean = ReadCapture(kXwr68xx);
   const Decoded expected = DecodeWhole(clean, UartDecoderOptions{});
   std::mt19937 rng(3);
@@ -310,6 +316,7 @@ TEST(UartFrameDecoder, GarbagePrefixesAreSkipped) {
 }
 
 TEST(UartFrameDecoder, CorruptedHugeLengthIsGarbageNotAWait) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> clean = ReadCapture(kXwr68xx);
   std::vector<std::uint8_t> fake(kMagicWord.begin(), kMagicWord.end());
   fake.resize(40, 0);
@@ -325,6 +332,7 @@ TEST(UartFrameDecoder, CorruptedHugeLengthIsGarbageNotAWait) {
 }
 
 TEST(UartFrameDecoder, PlausibleWrongLengthIsCutByTheNextMagicWord) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> clean = ReadCapture(kXwr68xx);
   RadarFrame frame;
   frame.points.resize(4);
@@ -355,6 +363,7 @@ TEST(UartFrameDecoder, LongPacketWithoutMagicIsBoundedAndDropped) {
 }
 
 TEST(UartFrameDecoder, TruncatedTailIsCountedAtFinish) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> clean = ReadCapture(kXwr68xx);
   const std::vector<std::uint8_t> cut(clean.begin(), clean.end() - 100);
   const Decoded decoded = DecodeStream(cut, UartDecoderOptions{}, [] { return 64; });
@@ -366,6 +375,7 @@ TEST(UartFrameDecoder, TruncatedTailIsCountedAtFinish) {
 }
 
 TEST(UartFrameDecoder, SingleBitFlipsLoseAtMostTheHitFrame) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   const std::vector<std::uint8_t> clean = ReadCapture(kXwr68xx);
   const Decoded expected = DecodeWhole(clean, UartDecoderOptions{});
   std::vector<std::size_t> starts{0};
@@ -404,6 +414,7 @@ TEST(UartFrameDecoder, SingleBitFlipsLoseAtMostTheHitFrame) {
 }
 
 TEST(UartFrameDecoder, ManyRandomFlipsDoNotBreakAccounting) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   for (const char* name : {kXwr68xx, kPeopleCounting}) {
     std::vector<std::uint8_t> stream = ReadCapture(name);
     std::mt19937 rng(9);
@@ -422,6 +433,7 @@ TEST(UartFrameDecoder, ManyRandomFlipsDoNotBreakAccounting) {
 }
 
 TEST(UartFrameDecoder, PeopleCountingChecksumErrorsAreCounted) {
+  RADCAL_SKIP_WITHOUT_TEST_DATA();
   std::vector<std::uint8_t> stream = ReadCapture(kPeopleCounting);
   stream[30] ^= 0x01;  // chirp margin of frame 1: only the checksum can notice
   const Decoded decoded = DecodeWhole(stream, PeopleCountingOptions());
