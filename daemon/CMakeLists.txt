@@ -16,6 +16,8 @@ target_link_libraries(radcald_config PUBLIC radcal_core
 # radcald_runtime: the daemon's composition (channels, worker, estimator loop, state mapping),
 # everything of radcald but its main, so that tests drive it directly.
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 add_library(radcald_runtime STATIC)
 target_sources(radcald_runtime PRIVATE src/calibration_worker.cpp)
 target_sources(radcald_runtime PRIVATE src/radar_channel.cpp)
@@ -23,11 +25,13 @@ target_sources(radcald_runtime PRIVATE src/estimator.cpp)
 target_sources(radcald_runtime PRIVATE src/state_mapping.cpp)
 target_sources(radcald_runtime PRIVATE src/runtime_options.cpp)
 target_sources(radcald_runtime PRIVATE src/daemon.cpp)
+target_sources(radcald_runtime PRIVATE src/logging.cpp)
+target_sources(radcald_runtime PRIVATE src/systemd_notifier.cpp)
 target_include_directories(radcald_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(radcald_runtime
   PUBLIC radcald_config radcal_online radcal_state radcal_calib radcal_calib_json radcal_sources
          radcal_platform radcal_replay Threads::Threads
-  PRIVATE spdlog::spdlog radcal_compile_options)
+  PRIVATE spdlog::spdlog PkgConfig::SYSTEMD radcal_compile_options)
 
 add_executable(radcald src/radcald_main.cpp)
 target_compile_definitions(radcald PRIVATE RADCAL_VERSION="${PROJECT_VERSION}")

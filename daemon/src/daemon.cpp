@@ -8,6 +8,7 @@
 #include "radcal/daemon/config_loader.hpp"
 #include "radcal/daemon/runtime_options.hpp"
 #include "radcal/daemon/state_mapping.hpp"
+#include "radcal/daemon/systemd_notifier.hpp"
 #include "radcal/sources/recorded_sources.hpp"
 
 namespace radcal::daemon {
@@ -20,6 +21,7 @@ struct Daemon::Parts {
   std::unique_ptr<CalibrationWorker> worker;
   platform::SteadyClock clock;
   std::unique_ptr<Estimator> estimator;
+  SystemdNotifier notifier;
   mutable std::mutex counters_mutex;
   DaemonCounters counters;
 };
@@ -33,6 +35,17 @@ Error ConfigErrors(const std::vector<ConfigError>& errors) {
 }
 
 }  // namespace
+
+std::string StatusLine(const EstimatorStatus& status) {
+  std::string line;
+  for (const EstimatorStatus::Radar& radar : status.radars) {
+    if (!line.empty()) line += "; ";
+    line += radar.name + ": " + online::ToString(radar.state) + ", " +
+            std::to_string(radar.windows_accepted) + " of " + std::to_string(radar.windows_seen) +
+            " windows accepted, " + ToString(radar.gate);
+  }
+  return line;
+}
 
 Daemon::Daemon(DaemonConfig config)
     : config_(std::move(config)), parts_(std::make_unique<Parts>()) {}
@@ -106,7 +119,7 @@ const std::filesystem::path& Daemon::state_dir() const {
 }
 
 void Daemon::Stop() {
-  stop_requested_ = true;
+  if (!stop_requested_.exchange(true) && parts_) parts_->notifier.Stopping();
   if (parts_ && parts_->estimator) parts_->estimator->Stop();
 }
 
@@ -183,8 +196,14 @@ Status Daemon::Run() {
   }
   parts.estimator = std::make_unique<Estimator>(
       options, channels, radar_sources, parts.camera_source.get(), parts.worker.get(), &parts.clock,
-      [this](const ChannelEvent& event) { OnEvent(event); });
+      [this](const ChannelEvent& event) { OnEvent(event); },
+      [&parts](const EstimatorStatus& status) {
+        parts.notifier.Progress();
+        parts.notifier.Status(StatusLine(status));
+      });
   if (stop_requested_) parts.estimator->Stop();
+  // Ready once every source is open and the estimator is about to take its first measurement.
+  parts.notifier.Ready();
   parts.estimator->Run();
   for (auto& source : parts.radar_sources) source->Stop();
   parts.camera_source->Stop();

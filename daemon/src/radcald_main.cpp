@@ -19,6 +19,7 @@
 #include "command_line.hpp"
 #include "radcal/daemon/config_loader.hpp"
 #include "radcal/daemon/daemon.hpp"
+#include "radcal/daemon/logging.hpp"
 #include "radcal/daemon/runtime_options.hpp"
 #include "radcal/state/state_store.hpp"
 #include "radcal/state/timeline.hpp"
@@ -136,6 +137,9 @@ int main(int argc, char** argv) {
     }
     config = std::move(*loaded);
   }
+  radcal::daemon::SetUpLogging(config.daemon.log_level);
+  spdlog::info("radcald {} starting", RADCAL_VERSION);
+  spdlog::debug("configuration:\n{}", radcal::daemon::Describe(config));
   if (std::optional<std::string> dir = command_line.Value("--state-dir")) {
     config.daemon.state_dir = *dir;
   }

@@ -36,6 +36,10 @@ struct DaemonCounters {
   std::uint64_t active_write_errors = 0;
 };
 
+/// The state in one line, for systemd's STATUS= ("front: calibrated, 3 of 4 windows accepted,
+/// cooldown").
+std::string StatusLine(const EstimatorStatus& status);
+
 class Daemon {
  public:
   /// Checks the configuration with the replay applied, opens the state directory and resumes from
