@@ -196,9 +196,11 @@ monitor:
   min_direction_spread: 0.01
   # Samples slower than this fraction of the RMS speed carry no direction. Range [0, 1].
   min_relative_speed: 0.2
-  # Least RMS |dv_c/dt| / RMS |v_c| (the time offset needs a changing velocity) [1/s]. Range
-  # [0, 100].
-  min_velocity_change_rate_per_s: 0.2
+  # Least noise-corrected RMS change of the radar velocity per second (the time offset needs a
+  # changing velocity) [m/s^2]. Range [0, 100].
+  min_rms_acceleration_mps2: 0.2
+  # The lag over which the radar velocity's change is measured [s]. Range [0.05, 10].
+  acceleration_lag_s: 0.5
   # Least RMS radar speed (the scale, rotation and time offset need motion) [m/s]. Range [0, 100].
   min_rms_speed_mps: 0.25
   # Least span of data in the window before a calibration [s]. Range [0, 3600].

@@ -378,10 +378,13 @@ std::vector<KeyDef<DaemonConfig>> GlobalKeys() {
            "least second eigenvalue of the spread of travel directions (R_cr needs two)");
   b.Double("monitor.min_relative_speed", RADCAL_FIELD(monitor.min_relative_speed), 0, 1,
            "samples slower than this fraction of the RMS speed carry no direction");
-  b.Double("monitor.min_velocity_change_rate_per_s",
-           RADCAL_FIELD(monitor.min_velocity_change_rate_per_s), 0, 100,
-           "least RMS |dv_c/dt| / RMS |v_c| (the time offset needs a changing velocity)")
-      .Unit("1/s");
+  b.Double("monitor.min_rms_acceleration_mps2", RADCAL_FIELD(monitor.min_rms_acceleration_mps2), 0,
+           100,
+           "least noise-corrected RMS change of the radar velocity per second (the time offset "
+           "needs a changing velocity)")
+      .Unit("m/s^2");
+  b.Seconds("monitor.acceleration_lag_s", RADCAL_FIELD(monitor.acceleration_lag), 0.05, 10,
+            "the lag over which the radar velocity's change is measured");
   b.Double("monitor.min_rms_speed_mps", RADCAL_FIELD(monitor.min_rms_speed_mps), 0, 100,
            "least RMS radar speed (the scale, rotation and time offset need motion)")
       .Unit("m/s");

@@ -136,6 +136,8 @@ Result<RadarChannelOptions> ChannelOptionsOf(const DaemonConfig& config, const R
   monitor.motion.min_second_axis_rate_radps = config.monitor.min_second_axis_rate_radps;
   monitor.motion.min_direction_spread = config.monitor.min_direction_spread;
   monitor.motion.min_relative_speed = config.monitor.min_relative_speed;
+  monitor.min_rms_acceleration_mps2 = config.monitor.min_rms_acceleration_mps2;
+  monitor.acceleration_lag = config.monitor.acceleration_lag;
   monitor.min_rms_speed_mps = config.monitor.min_rms_speed_mps;
   monitor.min_span = config.monitor.min_span;
   monitor.min_moving_time = config.monitor.min_moving_time;

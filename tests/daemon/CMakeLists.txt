@@ -7,4 +7,4 @@ target_include_directories(radcald_config_test PRIVATE ${PROJECT_SOURCE_DIR}/tes
 radcal_add_test(radcald_config_defaults_test SOURCES config_defaults_test.cpp
                 LIBS radcald_config radcal_calib radcal_radar radcal_serial radcal_can
                      radcal_replay radcal_ti_mmwave radcal_camera_capture radcal_lcm_pose
-                     radcal_fiducial)
+                     radcal_fiducial radcal_online)

@@ -17,6 +17,7 @@
 #include "radcal/fiducial/apriltag_pose_estimator.hpp"
 #include "radcal/fiducial/chessboard_pose_estimator.hpp"
 #include "radcal/lcm_pose/pose_subscriber.hpp"
+#include "radcal/online/excitation_monitor.hpp"
 #include "radcal/radar/ego_velocity_options.hpp"
 #include "radcal/replay/radar_log.hpp"
 #include "radcal/serial/serial_port.hpp"
@@ -96,6 +97,16 @@ TEST(DaemonConfigDefaultsTest, CalibrationDefaultsAreTheBatchProblems) {
   EXPECT_EQ(config.monitor.min_second_axis_rate_radps, motion.min_second_axis_rate_radps);
   EXPECT_EQ(config.monitor.min_direction_spread, motion.min_direction_spread);
   EXPECT_EQ(config.monitor.min_relative_speed, motion.min_relative_speed);
+}
+
+TEST(DaemonConfigDefaultsTest, MonitorDefaultsAreTheExcitationMonitors) {
+  const DaemonConfig config;
+  const online::ExcitationMonitorOptions monitor;
+  EXPECT_EQ(config.monitor.min_rms_acceleration_mps2, monitor.min_rms_acceleration_mps2);
+  EXPECT_EQ(config.monitor.acceleration_lag, monitor.acceleration_lag);
+  EXPECT_EQ(config.monitor.min_rms_speed_mps, monitor.min_rms_speed_mps);
+  EXPECT_EQ(config.monitor.min_span, monitor.min_span);
+  EXPECT_EQ(config.monitor.min_moving_time, monitor.min_moving_time);
 }
 
 }  // namespace

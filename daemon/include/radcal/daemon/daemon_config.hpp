@@ -280,7 +280,8 @@ struct MonitorSection {
   double min_second_axis_rate_radps = 0.05;
   double min_direction_spread = 0.01;
   double min_relative_speed = 0.2;
-  double min_velocity_change_rate_per_s = 0.2;
+  double min_rms_acceleration_mps2 = 0.2;
+  Duration acceleration_lag = std::chrono::milliseconds(500);
   double min_rms_speed_mps = 0.25;
   Duration min_span = std::chrono::seconds(20);
   Duration min_moving_time = std::chrono::seconds(10);
