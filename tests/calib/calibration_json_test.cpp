@@ -63,6 +63,23 @@ TEST(ReadExtrinsicFile, ReadsBackWhatExtrinsicJsonWrote) {
   EXPECT_EQ(file->prior_translation_sigma_m, 0.02);
 }
 
+TEST(ExtrinsicFromJson, ReadsAnObjectInsideAnyDocumentAndNamesWhereItFailed) {
+  const geometry::SE3<double> T_cr = SomeExtrinsic();
+  const Result<geometry::SE3<double>> read = ExtrinsicFromJson(ExtrinsicJson(T_cr), "truth.json");
+  ASSERT_TRUE(read.ok()) << read.error().ToString();
+  EXPECT_EQ(read->R, T_cr.R);
+  EXPECT_EQ(read->t, T_cr.t);
+
+  json no_translation = ExtrinsicJson(T_cr);
+  no_translation.erase("translation_m");
+  const Result<geometry::SE3<double>> missing =
+      ExtrinsicFromJson(no_translation, "truth.json: knock");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message.rfind("truth.json: knock: T_cam_radar.translation_m", 0), 0u)
+      << missing.error().message;
+  EXPECT_FALSE(ExtrinsicFromJson(json::array({1, 2, 3}), "x").ok());
+}
+
 TEST(ReadExtrinsicFile, TakesTheQuaternionAloneAndLeavesMissingNumbersEmpty) {
   TempFolder folder;
   const geometry::SE3<double> T_cr = SomeExtrinsic();

@@ -33,17 +33,12 @@ Result<state::TimelineReference> ReadReference(const std::string& path) {
       return Error{ErrorCode::kParseError,
                    path + ": knock: expected at_camera_time_s and T_cam_radar_after"};
     }
-    // The knocked mounting, read through the same reader as any extrinsic file.
-    const std::string after_path = path + ".knock.tmp";
-    {
-      std::ofstream out(after_path);
-      out << nlohmann::json{{"T_cam_radar", knock["T_cam_radar_after"]}}.dump();
-    }
-    Result<calib::ExtrinsicFile> after = calib::ReadExtrinsicFile(after_path);
-    std::remove(after_path.c_str());
+    // The knocked mounting, by the same rules as any extrinsic.
+    Result<geometry::SE3<double>> after =
+        calib::ExtrinsicFromJson(knock["T_cam_radar_after"], path + ": knock");
     if (!after.ok()) return after.error();
     reference.changed_at = Timestamp::FromSeconds(knock["at_camera_time_s"].get<double>());
-    reference.T_cr_after = after->T_cr;
+    reference.T_cr_after = *after;
   }
   return reference;
 }

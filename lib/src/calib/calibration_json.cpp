@@ -126,6 +126,19 @@ json ExtrinsicJson(const geometry::SE3<double>& T_cr) {
           {"translation_m", Vector(T_cr.t)}};
 }
 
+Result<geometry::SE3<double>> ExtrinsicFromJson(const json& extrinsic, const std::string& where) {
+  if (!extrinsic.is_object()) return Invalid(where, "T_cam_radar must be an object");
+  geometry::SE3<double> T_cr;
+  Result<Eigen::Matrix3d> R = RotationOf(extrinsic, where);
+  if (!R.ok()) return R.error();
+  T_cr.R = *R;
+  const auto t =
+      extrinsic.contains("translation_m") ? Numbers(extrinsic["translation_m"], 3) : std::nullopt;
+  if (!t) return Invalid(where, "T_cam_radar.translation_m must be 3 numbers");
+  T_cr.t = *t;
+  return T_cr;
+}
+
 Result<ExtrinsicFile> ReadExtrinsicFile(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) return Error{ErrorCode::kNotFound, path.string() + ": cannot open"};
@@ -140,15 +153,10 @@ Result<ExtrinsicFile> ReadExtrinsicFile(const std::filesystem::path& path) {
                    "no T_cam_radar object (a result.json of a degenerate or failed "
                    "calibration has none)");
   }
-  const json& extrinsic = document["T_cam_radar"];
   ExtrinsicFile file;
-  Result<Eigen::Matrix3d> R = RotationOf(extrinsic, path);
-  if (!R.ok()) return R.error();
-  file.T_cr.R = *R;
-  const auto t =
-      extrinsic.contains("translation_m") ? Numbers(extrinsic["translation_m"], 3) : std::nullopt;
-  if (!t) return Invalid(path, "T_cam_radar.translation_m must be 3 numbers");
-  file.T_cr.t = *t;
+  Result<geometry::SE3<double>> T_cr = ExtrinsicFromJson(document["T_cam_radar"], path.string());
+  if (!T_cr.ok()) return T_cr.error();
+  file.T_cr = *T_cr;
   file.time_offset_s = OptionalNumber(document, "time_offset_s");
   file.scale = OptionalNumber(document, "scale");
   if (file.scale && !(*file.scale > 0.0)) return Invalid(path, "scale must be > 0");

@@ -31,6 +31,11 @@ namespace radcal::calib {
 /// The "T_cam_radar" object of an extrinsic.
 nlohmann::json ExtrinsicJson(const geometry::SE3<double>& T_cr);
 
+/// The extrinsic of a "T_cam_radar" object (the rules of ReadExtrinsicFile); `where` begins every
+/// error message (a file name, "truth.json: knock").
+Result<geometry::SE3<double>> ExtrinsicFromJson(const nlohmann::json& T_cam_radar,
+                                                const std::string& where);
+
 /// An extrinsic read back: T_cam_radar always, time offset and scale when the file has them.
 struct ExtrinsicFile {
   geometry::SE3<double> T_cr;
