@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "radcal/core/median.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/sim/mounting.hpp"
 #include "radcal/sim/sensor_rig.hpp"
@@ -28,11 +29,6 @@ SensorRig MakeRig(TrajectoryProfile profile, std::uint64_t seed) {
 
 KinematicState RadarAt(const SensorRig& rig, double t_s) {
   return rig.RadarState(Timestamp(0) + DurationFromSeconds(t_s));
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 class TrajectoryProfileTest : public ::testing::TestWithParam<TrajectoryProfile> {};

@@ -18,6 +18,7 @@
 #include "radcal/calib/closed_form_calibration.hpp"
 #include "radcal/calib/motion_excitation.hpp"
 #include "radcal/calib/static_scene_check.hpp"
+#include "radcal/core/median.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
 namespace radcal::calib {
@@ -105,9 +106,8 @@ std::optional<double> FitSegmentScale(const CameraVelocity& camera,
   for (const Sample& sample : samples) {
     chi2.push_back(sample.weight * (sample.metric - *first * sample.v_c).squaredNorm());
   }
-  const auto mid = chi2.begin() + static_cast<std::ptrdiff_t>(chi2.size() / 2);
-  std::nth_element(chi2.begin(), mid, chi2.end());
-  const double noise = std::max(*mid / 2.366, std::numeric_limits<double>::min());
+  const double noise =
+      std::max(Median(std::move(chi2)) / 2.366, std::numeric_limits<double>::min());
   return fit(options.outlier_chi2, *first, noise);
 }
 

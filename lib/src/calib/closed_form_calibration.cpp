@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "radcal/core/median.hpp"
 #include "radcal/geometry/project_to_so3.hpp"
 #include "radcal/geometry/so3.hpp"
 
@@ -91,13 +92,6 @@ Eigen::VectorXd SolveInUnits(const Eigen::MatrixXd& normal, const Eigen::VectorX
     }
   }
   return units.asDiagonal() * y;
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  return *mid;
 }
 
 // Robust scale of whitened residuals from their squared norms: sqrt(median / chi^2_3 median).

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "radcal/core/median.hpp"
 #include "radcal/radar/direction_noise.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
@@ -172,9 +173,7 @@ Result<DopplerNoiseEstimate> EstimateDopplerNoise(std::span<const RadarFrame> fr
                        " moving frames, at least " + std::to_string(options.min_residuals) +
                        " needed"};
     }
-    const auto middle = residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2);
-    std::nth_element(residuals.begin(), middle, residuals.end());
-    const double sigma = kMadToSigma * *middle;
+    const double sigma = kMadToSigma * Median(residuals);
     const double previous = fit_options.doppler_sigma_mps;
     estimate.sigma_mps = sigma;
     estimate.residuals_used = residuals.size();

@@ -4,7 +4,9 @@
 #include <cassert>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <utility>
 
+#include "radcal/core/median.hpp"
 #include "radcal/vo/triangulation.hpp"
 #include "radcal/vo/vo_map.hpp"
 #include "radcal/vo/window_bundle_adjuster.hpp"
@@ -98,9 +100,7 @@ std::optional<TwoViewGeometry> InitialiseTwoView(const std::vector<Eigen::Vector
   if (out.num_points < static_cast<std::size_t>(options.min_points)) {
     return Fail(TwoViewFailure::kLowParallax, failure);
   }
-  const auto middle = parallax.begin() + static_cast<std::ptrdiff_t>(parallax.size() / 2);
-  std::nth_element(parallax.begin(), middle, parallax.end());
-  out.median_parallax_rad = *middle;
+  out.median_parallax_rad = Median(std::move(parallax));
   if (out.median_parallax_rad < options.min_median_parallax_rad) {
     return Fail(TwoViewFailure::kLowParallax, failure);
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "radcal/core/median.hpp"
 #include "radcal/vo/pnp_pose.hpp"
 #include "radcal/vo/triangulation.hpp"
 #include "radcal/vo/two_view_initializer.hpp"
@@ -14,13 +15,6 @@ namespace radcal::vo {
 namespace {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-
-double Median(std::vector<double>* values) {
-  if (values->empty()) return 0.0;
-  const auto middle = values->begin() + static_cast<std::ptrdiff_t>(values->size() / 2);
-  std::nth_element(values->begin(), middle, values->end());
-  return *middle;
-}
 
 VoFrameReason ToReason(TwoViewFailure failure) {
   switch (failure) {
@@ -125,7 +119,7 @@ double VisualOdometry::MedianDisplacementPx(
     const auto it = reference.find(tracker_.ids()[i]);
     if (it != reference.end()) displacement.push_back((normalised_[i] - it->second).norm());
   }
-  return focal_px_ * Median(&displacement);
+  return focal_px_ * Median(std::move(displacement));
 }
 
 VoFrameResult VisualOdometry::Initialise(Timestamp stamp) {
