@@ -4,13 +4,10 @@
 #include <cmath>
 #include <string>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::calib {
 namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 bool PositiveFinite(double x) {
   return std::isfinite(x) && x > 0.0;

@@ -3,36 +3,37 @@
 #include <cmath>
 #include <sstream>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::calib {
 
 bool ClosedFormOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (time_offset_window.count() < 0) return fail("closed_form.time_offset_window must be >= 0");
+  if (time_offset_window.count() < 0)
+    return Fail(error, "closed_form.time_offset_window must be >= 0");
   if (time_offset_grid_step.count() <= 0) {
-    return fail("closed_form.time_offset_grid_step must be positive");
+    return Fail(error, "closed_form.time_offset_grid_step must be positive");
   }
   if (time_offset_tolerance.count() <= 0) {
-    return fail("closed_form.time_offset_tolerance must be positive");
+    return Fail(error, "closed_form.time_offset_tolerance must be positive");
   }
   if (!(velocity_sigma_floor_mps > 0.0 && std::isfinite(velocity_sigma_floor_mps))) {
-    return fail("closed_form.velocity_sigma_floor_mps must be finite and positive");
+    return Fail(error, "closed_form.velocity_sigma_floor_mps must be finite and positive");
   }
   if (!(huber_threshold > 0.0 && std::isfinite(huber_threshold))) {
-    return fail("closed_form.huber_threshold must be finite and positive");
+    return Fail(error, "closed_form.huber_threshold must be finite and positive");
   }
   if (!(outlier_chi2 > 0.0 && std::isfinite(outlier_chi2))) {
-    return fail("closed_form.outlier_chi2 must be finite and positive");
+    return Fail(error, "closed_form.outlier_chi2 must be finite and positive");
   }
-  if (linear_iterations < 1) return fail("closed_form.linear_iterations must be >= 1");
-  if (refinement_iterations < 1) return fail("closed_form.refinement_iterations must be >= 1");
-  if (min_frames < 12) return fail("closed_form.min_frames must be >= 12 (the linear unknowns)");
+  if (linear_iterations < 1) return Fail(error, "closed_form.linear_iterations must be >= 1");
+  if (refinement_iterations < 1)
+    return Fail(error, "closed_form.refinement_iterations must be >= 1");
+  if (min_frames < 12)
+    return Fail(error, "closed_form.min_frames must be >= 12 (the linear unknowns)");
   for (const double sigma : {max_rotation_sigma_rad, max_translation_sigma_m,
                              max_relative_scale_sigma, max_time_offset_sigma_s}) {
     if (!(sigma > 0.0 && std::isfinite(sigma))) {
-      return fail("closed_form.max_*_sigma thresholds must be finite and positive");
+      return Fail(error, "closed_form.max_*_sigma thresholds must be finite and positive");
     }
   }
   return true;

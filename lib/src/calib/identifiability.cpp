@@ -10,15 +10,12 @@
 #include <utility>
 #include <vector>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::calib {
 namespace {
 
 constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string ThreeDigits(double value) {
   char buffer[32];

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 
+#include "radcal/core/result.hpp"
 #include "radcal/radar/direction_noise.hpp"
 
 namespace radcal::calib {
@@ -29,11 +30,6 @@ struct Detection {
   double inv_sigma_az;   // 1 / standard deviation of the azimuth arc difference [1/rad]
   double inv_sigma_el;
 };
-
-bool Fail(std::string* error, const char* message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::vector<std::size_t> OrderByStamp(std::size_t n, const auto& stamp_of) {
   std::vector<std::size_t> order(n);

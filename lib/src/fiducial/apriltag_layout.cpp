@@ -4,15 +4,9 @@
 #include <cmath>
 #include <set>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::fiducial {
-namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
-
-}  // namespace
 
 std::array<Eigen::Vector3d, 4> AprilTagLayout::Tag::CornersInLayout() const {
   const double h = 0.5 * size_m;

@@ -9,14 +9,10 @@
 #include <utility>
 
 #include "gray_image.hpp"
+#include "radcal/core/result.hpp"
 
 namespace radcal::fiducial {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 // libapriltag puts pixel centres at +0.5, OpenCV and CameraModel at integers.
 constexpr double kAprilTagPixelOffset = 0.5;

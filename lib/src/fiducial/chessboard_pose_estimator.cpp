@@ -8,14 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "gray_image.hpp"
+#include "radcal/core/result.hpp"
 
 namespace radcal::fiducial {
 namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
 
 // Mean gray level of the 3 x 3 pixels around `at`, clipped to the image.
 double MeanAround(const cv::Mat& gray, const Eigen::Vector2d& at) {

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::fiducial {
@@ -15,11 +16,6 @@ namespace {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 FiducialPose NoPose(FiducialStatus status, std::string message) {
   FiducialPose pose;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "format.hpp"
+#include "radcal/core/result.hpp"
 #include "radcal/online/calibration_estimate.hpp"
 
 namespace radcal::online {
@@ -14,11 +15,6 @@ namespace {
 using internal::Format;
 
 constexpr double kRadToDeg = 57.29577951308232;
-
-bool Fail(std::string* error, const char* message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 bool PositiveFinite(double value) {
   return std::isfinite(value) && value > 0.0;

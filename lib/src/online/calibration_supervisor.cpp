@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "format.hpp"
+#include "radcal/core/result.hpp"
 
 namespace radcal::online {
 namespace {
@@ -14,11 +15,6 @@ namespace {
 using internal::Format;
 
 constexpr double kRadToDeg = 57.29577951308232;
-
-bool Fail(std::string* error, const char* message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 // Status, 3-sigma bound and progress of one group with standard deviation `sigma`.
 GroupProgress GroupOf(double sigma, double limit, bool has_active, bool windows_fused,

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "format.hpp"
+#include "radcal/core/result.hpp"
 #include "radcal/online/chi_square.hpp"
 
 namespace radcal::online {
@@ -13,11 +14,6 @@ namespace {
 using internal::Format;
 
 constexpr double kRadToDeg = 57.29577951308232;
-
-bool Fail(std::string* error, const char* message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 bool NonNegativeFinite(double value) {
   return std::isfinite(value) && value >= 0.0;

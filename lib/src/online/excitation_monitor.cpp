@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "radcal/calib/camera_velocity.hpp"
+#include "radcal/core/result.hpp"
 #include "radcal/radar/ego_velocity_status.hpp"
 
 namespace radcal::online {
@@ -51,37 +52,34 @@ void AddOnce(std::vector<std::string>* list, const std::string& phrase) {
 }  // namespace
 
 bool ExcitationMonitorOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
   if (!NonNegativeFinite(motion.min_second_axis_rate_radps) ||
       !NonNegativeFinite(motion.min_direction_spread)) {
-    return fail("excitation.motion thresholds must be finite and >= 0");
+    return Fail(error, "excitation.motion thresholds must be finite and >= 0");
   }
   if (!(motion.min_relative_speed >= 0.0 && motion.min_relative_speed < 1.0)) {
-    return fail("excitation.motion.min_relative_speed must be in [0, 1)");
+    return Fail(error, "excitation.motion.min_relative_speed must be in [0, 1)");
   }
   if (motion.sample_spacing.count() <= 0) {
-    return fail("excitation.motion.sample_spacing must be positive");
+    return Fail(error, "excitation.motion.sample_spacing must be positive");
   }
   if (!NonNegativeFinite(min_rms_acceleration_mps2)) {
-    return fail("excitation.min_rms_acceleration_mps2 must be finite and >= 0");
+    return Fail(error, "excitation.min_rms_acceleration_mps2 must be finite and >= 0");
   }
-  if (acceleration_lag.count() <= 0) return fail("excitation.acceleration_lag must be positive");
+  if (acceleration_lag.count() <= 0)
+    return Fail(error, "excitation.acceleration_lag must be positive");
   if (!NonNegativeFinite(min_rms_speed_mps)) {
-    return fail("excitation.min_rms_speed_mps must be finite and >= 0");
+    return Fail(error, "excitation.min_rms_speed_mps must be finite and >= 0");
   }
   if (min_span.count() < 0 || min_moving_time.count() < 0) {
-    return fail("excitation.min_span and min_moving_time must be >= 0");
+    return Fail(error, "excitation.min_span and min_moving_time must be >= 0");
   }
   if (!(min_usable_radar_share >= 0.0 && min_usable_radar_share <= 1.0)) {
-    return fail("excitation.min_usable_radar_share must be in [0, 1]");
+    return Fail(error, "excitation.min_usable_radar_share must be in [0, 1]");
   }
   if (!(min_camera_coverage >= 0.0 && min_camera_coverage <= 1.0)) {
-    return fail("excitation.min_camera_coverage must be in [0, 1]");
+    return Fail(error, "excitation.min_camera_coverage must be in [0, 1]");
   }
-  if (max_radar_gap.count() <= 0) return fail("excitation.max_radar_gap must be positive");
+  if (max_radar_gap.count() <= 0) return Fail(error, "excitation.max_radar_gap must be positive");
   return true;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::online {
@@ -27,26 +28,24 @@ bool PositiveFinite(double x) {
 }  // namespace
 
 bool OnlinePoseSplineOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (dt.count() <= 0) return fail("spline.dt must be positive");
-  if (free_knots <= kK || free_knots > 64) return fail("spline.free_knots must be in [5, 64]");
-  if (!PositiveFinite(rotation_sigma_rad)) return fail("spline.rotation_sigma_rad must be > 0");
-  if (!PositiveFinite(position_sigma_m)) return fail("spline.position_sigma_m must be > 0");
-  if (min_poses_per_segment < 0) return fail("spline.min_poses_per_segment must be >= 0");
+  if (dt.count() <= 0) return Fail(error, "spline.dt must be positive");
+  if (free_knots <= kK || free_knots > 64)
+    return Fail(error, "spline.free_knots must be in [5, 64]");
+  if (!PositiveFinite(rotation_sigma_rad))
+    return Fail(error, "spline.rotation_sigma_rad must be > 0");
+  if (!PositiveFinite(position_sigma_m)) return Fail(error, "spline.position_sigma_m must be > 0");
+  if (min_poses_per_segment < 0) return Fail(error, "spline.min_poses_per_segment must be >= 0");
   if (!PositiveFinite(angular_acceleration_sigma_radps2)) {
-    return fail("spline.angular_acceleration_sigma_radps2 must be > 0");
+    return Fail(error, "spline.angular_acceleration_sigma_radps2 must be > 0");
   }
   if (!PositiveFinite(linear_acceleration_sigma_mps2)) {
-    return fail("spline.linear_acceleration_sigma_mps2 must be > 0");
+    return Fail(error, "spline.linear_acceleration_sigma_mps2 must be > 0");
   }
   if (max_iterations < 1 || first_solve_max_iterations < 1) {
-    return fail("spline.max_iterations and first_solve_max_iterations must be >= 1");
+    return Fail(error, "spline.max_iterations and first_solve_max_iterations must be >= 1");
   }
   if (min_pose_spacing.count() < 0 || min_pose_spacing >= dt) {
-    return fail("spline.min_pose_spacing must be in [0, dt)");
+    return Fail(error, "spline.min_pose_spacing must be in [0, dt)");
   }
   return true;
 }

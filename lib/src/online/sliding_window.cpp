@@ -6,6 +6,8 @@
 #include <sstream>
 #include <utility>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::online {
 
 namespace {
@@ -23,23 +25,20 @@ bool Finite(const StampedPose& pose) {
 }  // namespace
 
 bool SlidingWindowOptions::IsValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (length.count() <= 0) return fail("window.length must be positive");
+  if (length.count() <= 0) return Fail(error, "window.length must be positive");
   std::string nested;
-  if (!spline.IsValid(&nested)) return fail("window." + nested);
-  if (!ego_velocity.IsValid(&nested)) return fail("window." + nested);
-  if (max_pose_gap < spline.dt) return fail("window.max_pose_gap must be at least spline.dt");
+  if (!spline.IsValid(&nested)) return Fail(error, "window." + nested);
+  if (!ego_velocity.IsValid(&nested)) return Fail(error, "window." + nested);
+  if (max_pose_gap < spline.dt)
+    return Fail(error, "window.max_pose_gap must be at least spline.dt");
   if (max_radar_frames < 1 || max_points_per_frame < 1 || max_camera_poses < 1 ||
       max_spline_pieces < 1) {
-    return fail("window.max_* caps must be at least 1");
+    return Fail(error, "window.max_* caps must be at least 1");
   }
   if (!(max_quaternion_norm_error > 0.0 && max_quaternion_norm_error < 1.0)) {
-    return fail("window.max_quaternion_norm_error must be in (0, 1)");
+    return Fail(error, "window.max_quaternion_norm_error must be in (0, 1)");
   }
-  if (max_ahead_of_clock.count() < 0) return fail("window.max_ahead_of_clock must be >= 0");
+  if (max_ahead_of_clock.count() < 0) return Fail(error, "window.max_ahead_of_clock must be >= 0");
   return true;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "radcal/core/median.hpp"
+#include "radcal/core/result.hpp"
 #include "radcal/radar/direction_noise.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
@@ -19,11 +20,6 @@ namespace {
 // 1 / Phi^-1(3/4): the MAD of a Gaussian times this is its sigma.
 constexpr double kMadToSigma = 1.482602218505602;
 constexpr double kConvergedRelativeChange = 0.02;
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
 
 // E[r^2 | |r| <= 3 s] / s^2 for a Gaussian r: the inlier band's cut of the squared residuals.
 constexpr double kBandCutOfVariance = 0.97334;

@@ -3,13 +3,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::radar {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 bool FiniteNonNegative(double value) {
   return std::isfinite(value) && value >= 0.0;

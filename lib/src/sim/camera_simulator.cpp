@@ -8,16 +8,12 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::sim {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 StampedPose ToStampedPose(Timestamp stamp, const geometry::SE3<double>& T_wc) {
   StampedPose pose;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::sim {
@@ -23,25 +24,21 @@ geometry::SE3<double> Perturb(const geometry::SE3<double>& T_cr, const MountingO
 }  // namespace
 
 bool MountingOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
   if (!(max_rotation_perturbation_rad >= 0.0 &&
         max_rotation_perturbation_rad <= std::numbers::pi)) {
-    return fail("mounting.max_rotation_perturbation_rad must be in [0, pi]");
+    return Fail(error, "mounting.max_rotation_perturbation_rad must be in [0, pi]");
   }
   if (!(max_translation_perturbation_m >= 0.0 && std::isfinite(max_translation_perturbation_m))) {
-    return fail("mounting.max_translation_perturbation_m must be finite and >= 0");
+    return Fail(error, "mounting.max_translation_perturbation_m must be finite and >= 0");
   }
   if (!(arbitrary_max_translation_m >= 0.0 && std::isfinite(arbitrary_max_translation_m))) {
-    return fail("mounting.arbitrary_max_translation_m must be finite and >= 0");
+    return Fail(error, "mounting.arbitrary_max_translation_m must be finite and >= 0");
   }
   if (kind == MountingKind::kGiven) {
     const Eigen::Matrix3d& R = given_T_cr.R;
     if (!R.allFinite() || !given_T_cr.t.allFinite() ||
         (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0) {
-      return fail("mounting.given_T_cr must be finite with a proper rotation matrix");
+      return Fail(error, "mounting.given_T_cr must be finite with a proper rotation matrix");
     }
   }
   return true;

@@ -3,21 +3,18 @@
 #include <cmath>
 #include <numbers>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::sim {
 
 bool MountingKnock::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
-  if (!(at_s > 0.0 && std::isfinite(at_s))) return fail("knock.at_s must be finite and > 0");
+  if (!(at_s > 0.0 && std::isfinite(at_s))) return Fail(error, "knock.at_s must be finite and > 0");
   if (!(rotation_rad >= 0.0 && rotation_rad <= std::numbers::pi)) {
-    return fail("knock.rotation_rad must be in [0, pi]");
+    return Fail(error, "knock.rotation_rad must be in [0, pi]");
   }
   if (!(translation_m >= 0.0 && translation_m <= 1.0)) {
-    return fail("knock.translation_m must be in [0, 1]");
+    return Fail(error, "knock.translation_m must be in [0, 1]");
   }
   return true;
 }

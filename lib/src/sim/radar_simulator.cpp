@@ -6,6 +6,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::sim {
 namespace {
 
@@ -35,11 +37,6 @@ struct Return {
   double snr_db;
   PointLabel label;
 };
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 class FrameSimulator {
  public:

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <utility>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::sim {
 namespace {
 
@@ -23,11 +25,6 @@ enum Stream : std::uint64_t {
 // Rig height above the floor or the ground [m]: a hand-held rig at chest height, a car's camera.
 constexpr double kHandheldHeightM = 1.3;
 constexpr double kVehicleHeightM = 1.4;
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
 
 /// Radar positions every 20 ms over the data set, padded by the time offset, sampled anew on every
 /// visit. Between two samples the path strays from their bounding box by at most |a| (10 ms)^2 / 2

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::sim {
 namespace {
 
@@ -64,11 +66,6 @@ bool NearPath(const Eigen::Vector2d& xy, const ScenePath& path, double distance_
     return !near;
   });
   return near;
-}
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
 }
 
 }  // namespace

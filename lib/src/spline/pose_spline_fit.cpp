@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/spline/ceres_spline_helper.hpp"
 #include "radcal/spline/knot_grid.hpp"
@@ -17,21 +18,17 @@
 namespace radcal::spline {
 
 bool PoseSplineFitOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (dt.count() <= 0) return fail("dt must be positive");
-  if (!(rotation_sigma_rad > 0.0)) return fail("rotation_sigma_rad must be positive");
-  if (!(position_sigma_m > 0.0)) return fail("position_sigma_m must be positive");
-  if (min_poses_per_segment < 0) return fail("min_poses_per_segment must not be negative");
+  if (dt.count() <= 0) return Fail(error, "dt must be positive");
+  if (!(rotation_sigma_rad > 0.0)) return Fail(error, "rotation_sigma_rad must be positive");
+  if (!(position_sigma_m > 0.0)) return Fail(error, "position_sigma_m must be positive");
+  if (min_poses_per_segment < 0) return Fail(error, "min_poses_per_segment must not be negative");
   if (!(angular_acceleration_sigma_radps2 > 0.0)) {
-    return fail("angular_acceleration_sigma_radps2 must be positive");
+    return Fail(error, "angular_acceleration_sigma_radps2 must be positive");
   }
   if (!(linear_acceleration_sigma_mps2 > 0.0)) {
-    return fail("linear_acceleration_sigma_mps2 must be positive");
+    return Fail(error, "linear_acceleration_sigma_mps2 must be positive");
   }
-  if (max_iterations <= 0) return fail("max_iterations must be positive");
+  if (max_iterations <= 0) return Fail(error, "max_iterations must be positive");
   return true;
 }
 

@@ -3,13 +3,10 @@
 #include <cmath>
 #include <string>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::vo {
 namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
 
 bool Positive(double value) {
   return std::isfinite(value) && value > 0.0;

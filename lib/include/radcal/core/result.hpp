@@ -28,6 +28,14 @@ enum class ErrorCode {
 
 const char* ToString(ErrorCode code);
 
+/// The failure of an options check `bool IsValid(std::string* error) const`: stores `message` in
+/// `*error` when the caller asked for it (error may be null) and returns false, so that each check
+/// reads `if (bad) return Fail(error, "what must hold");`.
+inline bool Fail(std::string* error, std::string message) {
+  if (error != nullptr) *error = std::move(message);
+  return false;
+}
+
 struct Error {
   ErrorCode code;
   std::string message;  // complete sentence fragment with context, e.g. "poses.txt:12: expected 8
