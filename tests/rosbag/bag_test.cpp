@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bag_writer.hpp"
+#include "read_messages.hpp"
 #include "test_bags.hpp"
 
 namespace radcal::rosbag {
@@ -31,11 +32,19 @@ void StoreU32(std::vector<std::uint8_t>& bytes, std::size_t offset, std::uint32_
     bytes[offset + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(value >> (8 * i));
 }
 
+std::size_t ChunkRecordEnd(const std::vector<std::uint8_t>& bytes, std::size_t chunk) {
+  const std::size_t length_at = chunk + 4 + LoadU32(bytes, chunk);
+  return length_at + 4 + LoadU32(bytes, length_at);
+}
+
+// The error of a damaged bag: from opening it, or else from reading all of its messages.
 Error ParseError(std::vector<std::uint8_t> bytes, const BagOptions& options = {}) {
   Result<Bag> bag = Bag::Parse(std::move(bytes), kSource, options);
-  EXPECT_FALSE(bag.ok());
-  if (bag.ok()) return Error{ErrorCode::kInvalidArgument, "parsed although it should not"};
-  return bag.error();
+  if (!bag.ok()) return bag.error();
+  testing::ReadOutcome read = testing::ReadMessages(*bag, MessageOrder::kFile);
+  EXPECT_TRUE(read.error) << "read to its end although it should not";
+  if (!read.error) return Error{ErrorCode::kInvalidArgument, "read although it should not"};
+  return *read.error;
 }
 
 class BagRoundTrip : public ::testing::TestWithParam<Compression> {};
@@ -68,7 +77,8 @@ TEST_P(BagRoundTrip, ReadsBackConnectionsChunksAndMessagesExactly) {
   }
 
   const std::vector<testing::TestMessage> expected = testing::TestMessages();
-  const std::vector<BagMessage> messages = bag->Messages(MessageOrder::kFile);
+  const std::vector<testing::OwnedMessage> messages =
+      testing::AllMessages(*bag, MessageOrder::kFile);
   ASSERT_EQ(messages.size(), expected.size());
   EXPECT_EQ(bag->message_count(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -85,7 +95,8 @@ TEST_P(BagRoundTrip, ReadsBackConnectionsChunksAndMessagesExactly) {
 TEST_P(BagRoundTrip, TimeOrderSortsByReceiveTimeAndKeepsFileOrderOnTies) {
   Result<Bag> bag = Bag::Parse(TestBag(GetParam()).bytes, kSource);
   ASSERT_TRUE(bag.ok()) << bag.error().ToString();
-  const std::vector<BagMessage> by_time = bag->Messages(MessageOrder::kTime);
+  const std::vector<testing::OwnedMessage> by_time =
+      testing::AllMessages(*bag, MessageOrder::kTime);
   // Receive slots (10 ms units) of messages 0..11 are 2 1 4 3 6 5 8 3 7 10 9 11: sorted, with
   // message 3 before message 7 (both at slot 3) because it comes first in the file.
   const std::vector<int> expected_order = {1, 0, 3, 7, 2, 5, 4, 8, 6, 10, 9, 11};
@@ -102,28 +113,60 @@ TEST_P(BagRoundTrip, TimeOrderSortsByReceiveTimeAndKeepsFileOrderOnTies) {
 TEST_P(BagRoundTrip, FiltersByTopic) {
   Result<Bag> bag = Bag::Parse(TestBag(GetParam()).bytes, kSource);
   ASSERT_TRUE(bag.ok()) << bag.error().ToString();
-  const std::vector<BagMessage> radar = bag->Messages(MessageOrder::kFile, {"/radar"});
+  const std::vector<testing::OwnedMessage> radar =
+      testing::AllMessages(*bag, MessageOrder::kFile, {"/radar"});
   ASSERT_EQ(radar.size(), 4U);
-  for (const BagMessage& m : radar) EXPECT_EQ(m.connection->topic, "/radar");
-  EXPECT_EQ(bag->Messages(MessageOrder::kTime, {"/radar", "/odom"}).size(), 8U);
-  EXPECT_TRUE(bag->Messages(MessageOrder::kFile, {"/nothing"}).empty());
+  for (const testing::OwnedMessage& m : radar) EXPECT_EQ(m.connection->topic, "/radar");
+  EXPECT_EQ(testing::AllMessages(*bag, MessageOrder::kTime, {"/radar", "/odom"}).size(), 8U);
+  EXPECT_TRUE(testing::AllMessages(*bag, MessageOrder::kFile, {"/nothing"}).empty());
 }
 
 TEST_P(BagRoundTrip, ReadsAnUnindexedBag) {
   Result<Bag> bag = Bag::Parse(TestBag(GetParam(), /*write_index=*/false).bytes, kSource);
   ASSERT_TRUE(bag.ok()) << bag.error().ToString();
+  EXPECT_FALSE(bag->damage());
   EXPECT_EQ(bag->message_count(), 12U);
   EXPECT_EQ(bag->connections().size(), 3U);
+  // The same messages in the same orders as from the index.
+  Result<Bag> indexed = Bag::Parse(TestBag(GetParam()).bytes, kSource);
+  ASSERT_TRUE(indexed.ok()) << indexed.error().ToString();
+  for (const MessageOrder order : {MessageOrder::kFile, MessageOrder::kTime}) {
+    const std::vector<testing::OwnedMessage> a = testing::AllMessages(*bag, order);
+    const std::vector<testing::OwnedMessage> b = testing::AllMessages(*indexed, order);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].data, b[i].data) << "message " << i;
+      EXPECT_EQ(a[i].receive_time, b[i].receive_time) << "message " << i;
+    }
+  }
 }
 
-TEST_P(BagRoundTrip, EveryTruncationIsAnError) {
-  const std::vector<std::uint8_t> bytes = TestBag(GetParam()).bytes;
+TEST_P(BagRoundTrip, EveryTruncationIsAnErrorAfterTheMessagesBeforeIt) {
+  const WrittenBag written = TestBag(GetParam());
+  const std::vector<std::uint8_t>& bytes = written.bytes;
+  const std::vector<testing::TestMessage> all = testing::TestMessages();
   for (std::size_t size = 0; size < bytes.size(); ++size) {
+    SCOPED_TRACE("cut to " + std::to_string(size) + " bytes");
     Result<Bag> bag = Bag::Parse(
         std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(size)),
         kSource);
-    ASSERT_FALSE(bag.ok()) << "a bag cut to " << size << " bytes parsed";
-    EXPECT_EQ(bag.error().code, ErrorCode::kParseError) << bag.error().ToString();
+    if (!bag.ok()) {
+      EXPECT_EQ(bag.error().code, ErrorCode::kParseError) << bag.error().ToString();
+      continue;
+    }
+    const testing::ReadOutcome read = testing::ReadMessages(*bag, MessageOrder::kFile);
+    ASSERT_TRUE(read.error) << "a bag cut to " << size << " bytes read to its end";
+    EXPECT_EQ(read.error->code, ErrorCode::kParseError) << read.error->ToString();
+    // The chunks whose record lies wholly before the cut are delivered, exactly as written.
+    std::size_t whole_chunks = 0;
+    while (whole_chunks < written.chunk_offsets.size() &&
+           ChunkRecordEnd(bytes, written.chunk_offsets[whole_chunks]) <= size) {
+      ++whole_chunks;
+    }
+    ASSERT_EQ(read.messages.size(), 4 * whole_chunks);
+    for (std::size_t i = 0; i < read.messages.size(); ++i) {
+      EXPECT_EQ(read.messages[i].data, all[i].data) << "message " << i;
+    }
   }
 }
 
@@ -146,7 +189,7 @@ TEST(Bag, ReadsBagsWithoutMessages) {
   ASSERT_TRUE(silent.ok()) << silent.error().ToString();
   EXPECT_EQ(silent->connections().size(), 3U);
   EXPECT_TRUE(silent->chunks().empty());
-  EXPECT_TRUE(silent->Messages(MessageOrder::kTime).empty());
+  EXPECT_TRUE(testing::AllMessages(*silent, MessageOrder::kTime).empty());
 }
 
 TEST(BagErrors, OpenNamesAMissingFile) {
@@ -177,15 +220,28 @@ TEST(BagErrors, BadMagic) {
             "test.bag: byte 0: expected the 13-byte magic '#ROSBAG V2.0\\n', found 4 bytes '#ROS'");
 }
 
-TEST(BagErrors, TruncatedIndexedBagNamesTheIndexBeyondTheEnd) {
+TEST(BagErrors, TruncatedIndexedBagNamesTheIndexBeyondTheEndAndWhereReadingStopped) {
   const WrittenBag written = TestBag(Compression::kNone);
   std::vector<std::uint8_t> bytes = written.bytes;
   bytes.resize(written.chunk_offsets[1] + 100);
-  const Error error = ParseError(bytes);
-  EXPECT_EQ(error.message, "test.bag: byte 13: bag header: index_pos " +
-                               std::to_string(written.index_pos) +
-                               " lies beyond the end of the file (" + std::to_string(bytes.size()) +
-                               " bytes): the file is truncated");
+  const std::size_t chunk = written.chunk_offsets[1];
+  const std::size_t length_at = chunk + 4 + LoadU32(bytes, chunk);
+  Result<Bag> bag = Bag::Parse(bytes, kSource);
+  ASSERT_TRUE(bag.ok()) << bag.error().ToString();
+  ASSERT_TRUE(bag->damage());
+  EXPECT_EQ(bag->chunks().size(), 1U);
+  const std::string expected =
+      "test.bag: byte 13: bag header: index_pos " + std::to_string(written.index_pos) +
+      " lies beyond the end of the file (" + std::to_string(bytes.size()) +
+      " bytes): the file is truncated; test.bag: byte " + std::to_string(length_at) +
+      ": chunk record data length " + std::to_string(LoadU32(written.bytes, length_at)) +
+      " exceeds the " + std::to_string(bytes.size() - length_at - 4) +
+      " bytes that remain of the file";
+  EXPECT_EQ(bag->damage()->message, expected);
+  const testing::ReadOutcome read = testing::ReadMessages(*bag, MessageOrder::kTime);
+  EXPECT_EQ(read.messages.size(), 4U);
+  ASSERT_TRUE(read.error);
+  EXPECT_EQ(read.error->message, expected);
 }
 
 TEST(BagErrors, TruncatedChunkNamesItsDataLength) {
@@ -346,7 +402,21 @@ TEST(BagErrors, IndexThatContradictsTheChunks) {
     std::vector<std::uint8_t> bytes = written.bytes;
     StoreU32(bytes, FindBytes(bytes, "chunk_count=") + 12, 4);
     EXPECT_EQ(ParseError(bytes).message,
-              "test.bag: byte 13: bag header: chunk_count is 4, the file holds 3 chunks");
+              "test.bag: byte 13: bag header: chunk_count is 4, the index holds 3 chunk info "
+              "records");
+  }
+  {  // a chunk info record's time range misses a message of its chunk
+    std::vector<std::uint8_t> bytes = written.bytes;
+    const std::size_t info = FindBytes(bytes, "chunk_pos=", written.index_pos);
+    const std::size_t end_at = FindBytes(bytes, "end_time=", info) + 9;
+    StoreU32(bytes, end_at + 4, LoadU32(bytes, end_at + 4) - 1);  // 1 ns earlier
+    const Error error = ParseError(bytes);
+    EXPECT_NE(error.message.find(": chunk info: start_time .. end_time ("), std::string::npos)
+        << error.message;
+    EXPECT_NE(error.message.find("does not cover the messages of the chunk at byte " +
+                                 std::to_string(written.chunk_offsets[0])),
+              std::string::npos)
+        << error.message;
   }
   {  // the index section's copy of connection 2 names another type
     std::vector<std::uint8_t> bytes = written.bytes;
@@ -354,12 +424,17 @@ TEST(BagErrors, IndexThatContradictsTheChunks) {
     ASSERT_NE(at, std::string::npos);
     bytes[at + 27] = '3';
     const Error error = ParseError(bytes);
-    EXPECT_NE(
-        error.message.find(": connection: connection 2 (/radar, sensor_msgs/PointCloud3) "
-                           "contradicts its earlier definition (/radar, "
-                           "sensor_msgs/PointCloud2) at test.bag: chunk at byte " +
-                           std::to_string(written.chunk_offsets[0]) + " (bz2), uncompressed byte"),
-        std::string::npos)
+    // The index is read first; the chunk's own copy, read with the chunk, contradicts it.
+    EXPECT_EQ(
+        error.message.rfind("test.bag: chunk at byte " + std::to_string(written.chunk_offsets[0]) +
+                                " (bz2), uncompressed byte ",
+                            0),
+        0U)
+        << error.message;
+    EXPECT_NE(error.message.find(": connection: connection 2 (/radar, sensor_msgs/PointCloud2) "
+                                 "contradicts its earlier definition (/radar, "
+                                 "sensor_msgs/PointCloud3) at test.bag: byte "),
+              std::string::npos)
         << error.message;
   }
 }

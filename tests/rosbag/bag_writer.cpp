@@ -174,11 +174,14 @@ WrittenBag WriteBag(const std::vector<TestConnection>& connections,
         info.end_nsec = m.nsec;
       }
     }
+    const Compression compression =
+        layout.chunk_compressions.empty()
+            ? layout.compression
+            : layout.chunk_compressions[infos.size() % layout.chunk_compressions.size()];
     bag.chunk_offsets.push_back(info.offset);
-    Append(body,
-           MakeRecord({Op(0x05), HeaderField("compression", CompressionName(layout.compression)),
-                       HeaderField("size", U32Bytes(static_cast<std::uint32_t>(raw.size())))},
-                      Compress(raw, layout.compression)));
+    Append(body, MakeRecord({Op(0x05), HeaderField("compression", CompressionName(compression)),
+                             HeaderField("size", U32Bytes(static_cast<std::uint32_t>(raw.size())))},
+                            Compress(raw, compression)));
     if (layout.write_index) {
       for (const auto& [conn, entries] : index) {
         Append(body, MakeRecord({Op(0x04), HeaderField("ver", U32Bytes(1)),

@@ -35,6 +35,8 @@ struct TestMessage {
 
 struct BagLayout {
   Compression compression = Compression::kNone;
+  /// When set, chunk i is stored with chunk_compressions[i % size] instead of `compression`.
+  std::vector<Compression> chunk_compressions;
   std::size_t messages_per_chunk = 4;
   /// false writes index_pos = 0 and no index, like a recording that was never closed.
   bool write_index = true;

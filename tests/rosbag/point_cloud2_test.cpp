@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "read_messages.hpp"
 #include "ros_serializer.hpp"
 #include "test_bags.hpp"
 
@@ -243,8 +244,9 @@ TEST(PointCloud2, BagMessageOfAnotherTypeIsRejected) {
   const testing::WrittenBag written = testing::TestBag(Compression::kNone);
   Result<Bag> bag = Bag::Parse(written.bytes, "test.bag");
   ASSERT_TRUE(bag.ok()) << bag.error().ToString();
-  const BagMessage pose = bag->Messages(MessageOrder::kFile, {testing::kPoseTopic}).front();
-  Result<RadarFrame> frame = DecodePointCloud2(pose);
+  const testing::OwnedMessage pose =
+      testing::AllMessages(*bag, MessageOrder::kFile, {testing::kPoseTopic}).front();
+  Result<RadarFrame> frame = DecodePointCloud2(pose.view());
   ASSERT_FALSE(frame.ok());
   EXPECT_EQ(frame.error().code, ErrorCode::kInvalidArgument);
   EXPECT_EQ(frame.error().message,
@@ -259,8 +261,8 @@ TEST(PointCloud2, BagMessageOfAnotherTypeIsRejected) {
   Result<Bag> other =
       Bag::Parse(testing::WriteBag(connections, testing::TestMessages(), {}).bytes, "other.bag");
   ASSERT_TRUE(other.ok()) << other.error().ToString();
-  Result<RadarFrame> unsupported =
-      DecodePointCloud2(other->Messages(MessageOrder::kFile, {testing::kRadarTopic}).front());
+  Result<RadarFrame> unsupported = DecodePointCloud2(
+      testing::AllMessages(*other, MessageOrder::kFile, {testing::kRadarTopic}).front().view());
   ASSERT_FALSE(unsupported.ok());
   EXPECT_EQ(unsupported.error().code, ErrorCode::kUnsupported);
   EXPECT_NE(unsupported.error().message.find(
@@ -303,8 +305,11 @@ TEST(PointCloud2, ReadRadarScansDecodesATopicInTimeOrder) {
     EXPECT_EQ(missing.error().message,
               "test.bag: no topic /ti_mmwave/radar_scan_pcl in the bag, its topics are "
               "[/camera/pose, /odom, /radar]");
-    EXPECT_EQ(ReadRadarScans(*bag, testing::kOdometryTopic).error().code,
-              ErrorCode::kInvalidArgument);
+    Result<std::vector<RadarFrame>> odometry = ReadRadarScans(*bag, testing::kOdometryTopic);
+    ASSERT_FALSE(odometry.ok());
+    EXPECT_EQ(odometry.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(odometry.error().message,
+              "test.bag: topic /odom carries nav_msgs/Odometry, expected sensor_msgs/PointCloud2");
   }
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "read_messages.hpp"
 #include "ros_serializer.hpp"
 #include "test_bags.hpp"
 
@@ -120,7 +121,10 @@ TEST(PoseMessages, ReadPosesFromABag) {
               "geometry_msgs/PoseStamped or nav_msgs/Odometry");
     EXPECT_EQ(ReadPoses(*bag, "/none").error().code, ErrorCode::kNotFound);
 
-    const BagMessage odometry = bag->Messages(MessageOrder::kFile, {testing::kOdometryTopic})[0];
+    const std::vector<testing::OwnedMessage> odometries =
+        testing::AllMessages(*bag, MessageOrder::kFile, {testing::kOdometryTopic});
+    ASSERT_FALSE(odometries.empty());
+    const BagMessage odometry = odometries.front().view();
     Result<StampedPose> wrong = DecodePoseStamped(odometry);
     ASSERT_FALSE(wrong.ok());
     EXPECT_EQ(wrong.error().code, ErrorCode::kInvalidArgument);

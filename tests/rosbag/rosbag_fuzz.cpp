@@ -1,7 +1,9 @@
-// libFuzzer entry point: bytes as a bag file in memory -> every message, PointCloud2 ones
-// decoded; the same bytes also go straight into the message decoders.
+// libFuzzer entry point: bytes as a bag file in memory -> every message streamed in time order
+// to the end or to the damage, PointCloud2 and pose ones decoded; the same bytes also go
+// straight into the message decoders.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -22,7 +24,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   radcal::Result<Bag> bag =
       Bag::Parse(std::vector<std::uint8_t>(bytes.begin(), bytes.end()), "fuzz", options);
   if (!bag.ok()) return 0;
-  for (const BagMessage& message : bag->Messages(MessageOrder::kTime)) {
+  BagMessageReader reader = bag->Read(MessageOrder::kTime);
+  while (true) {
+    radcal::Result<std::optional<BagMessage>> next = reader.Next();
+    if (!next.ok() || !*next) return 0;
+    const BagMessage& message = **next;
     if (message.connection->type == kPointCloud2Type) {
       (void)DecodePointCloud2(message);
     } else if (message.connection->type == kPoseStampedType) {
@@ -31,5 +37,4 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)DecodeOdometry(message);
     }
   }
-  return 0;
 }

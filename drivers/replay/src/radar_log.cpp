@@ -12,6 +12,7 @@
 #include "radcal/io/radar_csv.hpp"
 #include "radcal/rosbag/bag.hpp"
 #include "radcal/rosbag/point_cloud2.hpp"
+#include "radcal/rosbag/radar_scan_reader.hpp"
 #include "radcal/ti_mmwave/frame_packet.hpp"
 #include "radcal/ti_mmwave/host_timestamped_chunks.hpp"
 #include "radcal/ti_mmwave/uart_frame_decoder.hpp"
@@ -237,12 +238,27 @@ Result<RadarLogSummary> ReplayRosbag(const std::filesystem::path& path,
     }
     topic = clouds.front();
   }
-  auto scans = rosbag::ReadRadarScans(*bag, topic);
+  // Scans stream chunk by chunk: an hour of bag never sits in memory.
+  auto scans = rosbag::RadarScanReader::Open(*bag, topic);
   if (!scans.ok()) return scans.error();
   RadarLogSummary summary;
   summary.format = RadarLogFormat::kRosbag;
   summary.framing = "sensor_msgs/PointCloud2 on " + topic;
-  for (RadarFrame& frame : *scans) sink(std::move(frame));
+  std::uint64_t bad_messages = 0;
+  std::uint64_t damaged = 0;
+  while (!StopRequested(options)) {
+    auto scan = scans->Next();
+    if (!scan.ok()) {
+      // A cloud that does not decode is dropped and counted; damage to the bag ends the replay
+      // after the scans before it, counted as well.
+      ++(scans->at_end() ? damaged : bad_messages);
+      if (++summary.bad_records == 1) summary.first_bad_record = scan.error().message;
+      continue;
+    }
+    if (!*scan) break;
+    sink(std::move(**scan));
+  }
+  summary.counters = {{"bad_messages", bad_messages}, {"damaged_bag", damaged}};
   return summary;
 }
 

@@ -14,7 +14,12 @@ endif()
 
 add_library(radcal_rosbag STATIC
   bag.cpp
+  bag_chunk.cpp
+  bag_message_reader.cpp
+  bag_record.cpp
+  byte_source.cpp
   chunk_decompression.cpp
+  connection_table.cpp
   point_cloud2.cpp
   pose_message.cpp
   ros_message_reader.cpp)

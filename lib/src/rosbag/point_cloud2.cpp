@@ -7,6 +7,7 @@
 #include <string>
 
 #include "little_endian.hpp"
+#include "radcal/rosbag/radar_scan_reader.hpp"
 #include "ros_message_reader.hpp"
 
 namespace radcal::rosbag {
@@ -220,23 +221,53 @@ Result<RadarFrame> DecodePointCloud2(const BagMessage& message) {
   return frame;
 }
 
-Result<std::vector<RadarFrame>> ReadRadarScans(const Bag& bag, std::string_view topic) {
+Result<RadarScanReader> RadarScanReader::Open(const Bag& bag, std::string_view topic) {
   const std::vector<std::string> topics = bag.Topics();
   if (std::find(topics.begin(), topics.end(), topic) == topics.end()) {
     std::string present;
     for (const std::string& name : topics) present += (present.empty() ? "" : ", ") + name;
-    return Error{ErrorCode::kNotFound, bag.source_name() + ": no topic " + std::string(topic) +
-                                           " in the bag, its topics are [" + present + "]"};
+    std::string message = bag.source_name() + ": no topic " + std::string(topic) +
+                          " in the bag, its topics are [" + present + "]";
+    if (bag.damage()) message += " (the bag is damaged: " + bag.damage()->message + ")";
+    return Error{ErrorCode::kNotFound, std::move(message)};
   }
-  std::vector<RadarFrame> frames;
-  for (const BagMessage& message : bag.Messages(MessageOrder::kTime, {std::string(topic)})) {
-    Result<RadarFrame> frame = DecodePointCloud2(message);
-    if (!frame.ok()) {
-      return Error{frame.error().code, bag.source_name() + ": " + frame.error().message};
+  // A topic of another type or definition would fail message by message: say so once.
+  for (const Connection& connection : bag.connections()) {
+    if (connection.topic != topic) continue;
+    if (connection.type != kPointCloud2Type) {
+      return Error{ErrorCode::kInvalidArgument,
+                   bag.source_name() + ": topic " + std::string(topic) + " carries " +
+                       connection.type + ", expected " + std::string(kPointCloud2Type)};
     }
-    frames.push_back(std::move(*frame));
+    if (connection.md5sum != kPointCloud2Md5sum) {
+      return Error{ErrorCode::kUnsupported,
+                   bag.source_name() + ": topic " + std::string(topic) + ": md5sum " +
+                       connection.md5sum + " of " + connection.type + " differs from " +
+                       std::string(kPointCloud2Md5sum) + ", the definition this decoder reads"};
+    }
   }
-  return frames;
+  return RadarScanReader(bag.source_name(), bag.Read(MessageOrder::kTime, {std::string(topic)}));
+}
+
+Result<std::optional<RadarFrame>> RadarScanReader::Next() {
+  Result<std::optional<BagMessage>> message = messages_.Next();
+  if (!message.ok()) return message.error();
+  if (!*message) return std::optional<RadarFrame>();
+  Result<RadarFrame> frame = DecodePointCloud2(**message);
+  if (!frame.ok()) return Error{frame.error().code, source_name_ + ": " + frame.error().message};
+  return std::optional<RadarFrame>(std::move(*frame));
+}
+
+Result<std::vector<RadarFrame>> ReadRadarScans(const Bag& bag, std::string_view topic) {
+  Result<RadarScanReader> reader = RadarScanReader::Open(bag, topic);
+  if (!reader.ok()) return reader.error();
+  std::vector<RadarFrame> frames;
+  while (true) {
+    Result<std::optional<RadarFrame>> frame = reader->Next();
+    if (!frame.ok()) return frame.error();
+    if (!*frame) return frames;
+    frames.push_back(std::move(**frame));
+  }
 }
 
 }  // namespace radcal::rosbag

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "ros_message_reader.hpp"
@@ -124,14 +125,17 @@ Result<std::vector<StampedPose>> ReadPoses(const Bag& bag, std::string_view topi
                                                   std::string(kOdometryType)};
   }
   std::vector<StampedPose> poses;
-  for (const BagMessage& message : bag.Messages(MessageOrder::kTime, {std::string(topic)})) {
-    Result<StampedPose> pose = odometry ? DecodeOdometry(message) : DecodePoseStamped(message);
+  BagMessageReader messages = bag.Read(MessageOrder::kTime, {std::string(topic)});
+  while (true) {
+    Result<std::optional<BagMessage>> message = messages.Next();
+    if (!message.ok()) return message.error();
+    if (!*message) return poses;
+    Result<StampedPose> pose = odometry ? DecodeOdometry(**message) : DecodePoseStamped(**message);
     if (!pose.ok()) {
       return Error{pose.error().code, bag.source_name() + ": " + pose.error().message};
     }
     poses.push_back(std::move(*pose));
   }
-  return poses;
 }
 
 }  // namespace radcal::rosbag

@@ -1,4 +1,5 @@
-// Bag: a ROS1 bag file (format 2.0), read whole and checked, then queried for its messages.
+// Bag: a ROS1 bag file (format 2.0): its connections and chunks from the index, its messages
+// streamed chunk by chunk.
 //
 // The format (ROS wiki "Bags/Format/2.0"): the line "#ROSBAG V2.0\n", then records. A record is
 // {u32 header_len, header, u32 data_len, data}; the header is a list of {u32 field_len,
@@ -16,33 +17,44 @@
 // one index data record per connection in it, then at index_pos the connection records again and
 // one chunk info record per chunk.
 //
-// The reader walks every record in file order, without trusting the index: all of the file is
-// checked, and a bag whose index was never written (index_pos = 0, a recording that was not
-// closed) still reads as far as its records are complete. It is strict, because a silently
-// misread bag yields a confident wrong calibration. Every violation ends reading with an error
-// "source: byte N: expected ..., found ..." (inside a chunk: "source: chunk at byte C (lz4),
-// uncompressed byte M: ..."). Checked: the magic, every length against what remains of the
-// file or chunk, the fields each op requires and their sizes, nanoseconds below 1e9, unknown ops
-// and compressions, the decompressed size against the `size` field, connection records that
-// contradict each other, messages of undefined connections, and, when the bag has an index, the
-// bag header's counts, index_pos, each index data record's count and each chunk info record's
-// chunk_pos and per-connection counts against the chunks' contents.
+// Reading streams: Open reads the magic, the bag header and the index (the connection and chunk
+// info records at index_pos), and the chunks' record headers, nothing more. Messages are then
+// read chunk by chunk through a BagMessageReader (bag_message_reader.hpp), which decompresses
+// one chunk at a time and holds only the chunks whose messages are due, so an hour of recording
+// needs about one chunk of memory. A bag without a usable index (index_pos = 0: a recording that
+// was never closed; index_pos beyond the end: a file cut short; a damaged index) is walked front
+// to back once at Open instead, one chunk at a time, to learn its connections and its chunks'
+// time ranges; reading it stops at the first damage, which Bag::damage() keeps and the reader
+// returns after the last message it could read.
 //
-// Memory: the file is held in memory, uncompressed chunks are used in place, compressed ones are
-// decompressed once. Allocation follows the bytes that really exist: record lengths are checked
-// against the file size before anything is read, and decompression grows its buffer with the
-// output it actually produces (never up front from the declared `size`), stopping at the
-// declared size and at BagOptions::max_chunk_bytes.
+// The reader is strict, because a silently misread bag yields a confident wrong calibration.
+// Every violation is an error "source: byte N: expected ..., found ..." (inside a chunk:
+// "source: chunk at byte C (lz4), uncompressed byte M: ..."). Checked: the magic, every length
+// against what remains of the file or chunk, the fields each op requires and their sizes,
+// nanoseconds below 1e9, unknown ops and compressions, the decompressed size against the `size`
+// field, connection records that contradict each other, messages of undefined connections, the
+// bag header's counts against the index, each chunk info record's chunk_pos, per-connection
+// counts and time range against the chunk it names, and each index data record's count against
+// its chunk. What the index describes is checked when the chunk is read: a chunk a reader skips
+// (no message on its topics) is not looked at.
+//
+// Memory: allocation follows the bytes that really exist: record lengths are checked against
+// the file size before anything is read, and decompression grows its buffer with the output it
+// actually produces (never up front from the declared `size`), stopping at the declared size and
+// at BagOptions::max_chunk_bytes.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "radcal/core/result.hpp"
 #include "radcal/rosbag/bag_message.hpp"
+#include "radcal/rosbag/bag_message_reader.hpp"
 #include "radcal/rosbag/chunk_summary.hpp"
 #include "radcal/rosbag/connection.hpp"
 
@@ -55,61 +67,47 @@ struct BagOptions {
   std::uint64_t max_chunk_bytes = std::uint64_t{1} << 30;
 };
 
-enum class MessageOrder {
-  kFile,  // as stored: chunk by chunk, each chunk in recording order
-  kTime,  // by receive time; equal times keep file order (as rosbag play does)
-};
+namespace internal {
+struct BagCatalog;
+}
 
+/// A handle on an open bag: copies share the file and what Open read of it.
 class Bag {
  public:
-  /// Reads and checks a bag file. Errors: kNotFound / kIoError for the file, kParseError for
-  /// malformed contents, kUnsupported for a valid bag this reader cannot handle (format 1.x, an
-  /// unknown compression).
+  /// Opens a bag file and reads its index. Errors: kNotFound / kIoError for the file,
+  /// kParseError for a file that is no bag or whose bag header is damaged, kUnsupported for a
+  /// valid bag this reader cannot handle (format 1.x, an unknown compression). Damage after the
+  /// bag header is no error here: see damage().
   static Result<Bag> Open(const std::filesystem::path& path, const BagOptions& options = {});
 
   /// The same from bytes in memory; `source_name` names them in error messages.
   static Result<Bag> Parse(std::vector<std::uint8_t> bytes, std::string source_name,
                            const BagOptions& options = {});
 
-  Bag(Bag&&) noexcept = default;
-  Bag& operator=(Bag&&) noexcept = default;
-  // A copy would hold messages that point into the original's buffers.
-  Bag(const Bag&) = delete;
-  Bag& operator=(const Bag&) = delete;
-  ~Bag() = default;
-
-  const std::string& source_name() const { return source_name_; }
+  const std::string& source_name() const;
   /// Connections ordered by id.
-  const std::vector<Connection>& connections() const { return connections_; }
-  const std::vector<ChunkSummary>& chunks() const { return chunks_; }
-  std::size_t message_count() const { return records_.size(); }
+  const std::vector<Connection>& connections() const;
+  /// Chunks in file order.
+  const std::vector<ChunkSummary>& chunks() const;
+  std::size_t message_count() const;
 
   /// Distinct topics, sorted.
   std::vector<std::string> Topics() const;
 
-  /// Messages on the given topics (all topics when `topics` is empty), in the given order.
-  std::vector<BagMessage> Messages(MessageOrder order,
-                                   const std::vector<std::string>& topics = {}) const;
+  /// Why the bag could not be read to its end, found at Open (a file cut short, a damaged index
+  /// or chunk of a bag read front to back): connections() and chunks() hold what came before
+  /// it, and every reader returns it after their messages. Damage inside an indexed bag's chunks
+  /// is found by the reader when it gets there.
+  const std::optional<Error>& damage() const;
+
+  /// A reader of the messages on the given topics (all topics when `topics` is empty), in the
+  /// given order. The reader shares the open file with the Bag and outlives it if need be.
+  BagMessageReader Read(MessageOrder order, const std::vector<std::string>& topics = {}) const;
 
  private:
-  struct MessageRecord {
-    std::size_t connection_index = 0;
-    Timestamp receive_time;
-    std::span<const std::uint8_t> data;
-    std::uint64_t chunk_offset = 0;
-    std::uint64_t offset_in_chunk = 0;
-  };
-  friend class BagParser;
+  explicit Bag(std::shared_ptr<const internal::BagCatalog> catalog);
 
-  Bag() = default;
-
-  std::string source_name_;
-  std::vector<std::uint8_t> file_bytes_;
-  // Decompressed chunks; a moved vector keeps its heap buffer, so spans into it stay valid.
-  std::vector<std::vector<std::uint8_t>> decompressed_chunks_;
-  std::vector<Connection> connections_;
-  std::vector<ChunkSummary> chunks_;
-  std::vector<MessageRecord> records_;
+  std::shared_ptr<const internal::BagCatalog> catalog_;
 };
 
 }  // namespace radcal::rosbag

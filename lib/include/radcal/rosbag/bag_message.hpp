@@ -4,8 +4,9 @@
 // it (ros::Time: 32-bit seconds and nanoseconds since the Unix epoch, on the recording host's
 // clock) and the message serialized in the ROS1 wire format. Message headers often carry their
 // own stamp (header.stamp, set by the driver); the receive time is the fallback when that stamp
-// is zero. A BagMessage is a view into the Bag that produced it: its data and connection stay
-// valid as long as that Bag lives, also after the Bag is moved.
+// is zero. A BagMessage is a view into the BagMessageReader that produced it: its data stays
+// valid until the reader's next message (the reader holds only the chunks being read), its
+// connection as long as the reader or its Bag lives.
 #pragma once
 
 #include <cstdint>

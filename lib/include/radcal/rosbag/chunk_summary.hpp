@@ -3,12 +3,15 @@
 // A bag stores its connection and message records in chunks (rosbag record starts a new one
 // every 768 KiB by default), each compressed as a whole with `none`, `bz2` or `lz4`. The `lz4`
 // of ROS (roslz4) is the standard LZ4 frame format (magic 0x184D2204, independent blocks, a
-// content checksum), so liblz4's frame API reads it. The summary lets a caller see what a file
-// is made of without decoding anything again.
+// content checksum), so liblz4's frame API reads it. The summaries come from the bag's index: a
+// caller sees what a file is made of, and a reader picks the chunks it needs, without reading
+// the chunks themselves.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "radcal/core/time.hpp"
 
 namespace radcal::rosbag {
 
@@ -26,6 +29,10 @@ struct ChunkSummary {
   /// Size after decompression (the `size` field; checked against what decompression produced).
   std::uint64_t uncompressed_bytes = 0;
   std::size_t message_count = 0;
+  /// Earliest and latest receive time of its messages (from the bag's index, checked when the
+  /// chunk is read; both zero for a chunk without messages).
+  Timestamp start_time;
+  Timestamp end_time;
 };
 
 }  // namespace radcal::rosbag

@@ -48,8 +48,9 @@ Result<RadarFrame> DecodePointCloud2(std::span<const std::uint8_t> data, Timesta
 /// kUnsupported for another definition of PointCloud2); errors name the message's position.
 Result<RadarFrame> DecodePointCloud2(const BagMessage& message);
 
-/// Every message on `topic`, in receive-time order, decoded. kNotFound when the bag has no such
-/// topic (the message lists the topics it has); the first decoding error otherwise.
+/// Every message on `topic`, in receive-time order, decoded: RadarScanReader
+/// (radar_scan_reader.hpp) read to its end, for bags that fit in memory. kNotFound when the bag
+/// has no such topic (the message lists the topics it has); the first error otherwise.
 Result<std::vector<RadarFrame>> ReadRadarScans(const Bag& bag, std::string_view topic);
 
 }  // namespace radcal::rosbag
