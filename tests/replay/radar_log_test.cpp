@@ -157,8 +157,8 @@ TEST(RadarLog, MissingAndUnknownFilesGiveClearErrors) {
   EXPECT_NE(unknown.error().message.find("unknown radar log format"), std::string::npos);
 }
 
-// Recorded pace: three frames 0.2 s apart take 0.4 s at speed 1 and 0.1 s at speed 4. The upper
-// bounds only guard against a replay that sleeps far too long (shared CI machines are slow).
+// Recorded pace on a manual clock: three frames 0.2 s apart arrive at 0, 0.2 and 0.4 s at speed 1
+// and at 0, 0.05 and 0.1 s at speed 4.
 TEST(RadarLog, RecordedPaceDeliversFramesWhenTheyAreDue) {
   const fs::path csv = fs::temp_directory_path() / ("radcal_pace_" + std::to_string(getpid()));
   std::ofstream(csv) << "timestamp_s,frame,x,y,z,doppler,snr_db,noise_db\n"
@@ -166,22 +166,22 @@ TEST(RadarLog, RecordedPaceDeliversFramesWhenTheyAreDue) {
                      << "100.200000000,2,1,2,0,0.5,10,1\n"
                      << "100.400000000,3,1,2,0,0.5,10,1\n";
   for (const double speed : {1.0, 4.0}) {
+    platform::ManualClock clock(Timestamp(5'000'000'000));
     RadarLogOptions options;
     options.pace = ReplayPace::kRecorded;
     options.speed = speed;
-    std::vector<double> arrivals_s;
-    const auto start = std::chrono::steady_clock::now();
-    const auto summary = ReplayRadarLog(csv, options, [&](RadarFrame&&) {
-      arrivals_s.push_back(
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    });
+    options.clock = &clock;
+    std::vector<Duration> arrivals;
+    const Timestamp start = clock.Now();
+    const auto summary = ReplayRadarLog(
+        csv, options, [&](RadarFrame&&) { arrivals.push_back(clock.Now() - start); });
     ASSERT_TRUE(summary.ok()) << summary.error().ToString();
-    ASSERT_EQ(arrivals_s.size(), 3u);
+    ASSERT_EQ(arrivals.size(), 3u);
     for (std::size_t k = 0; k < 3; ++k) {
-      const double due_s = 0.2 * static_cast<double>(k) / speed;
-      EXPECT_GE(arrivals_s[k], due_s) << "speed " << speed << " frame " << k;
-      EXPECT_LT(arrivals_s[k], due_s + 1.0) << "speed " << speed << " frame " << k;
+      const Duration due = DurationFromSeconds(0.2 * static_cast<double>(k) / speed);
+      EXPECT_EQ(arrivals[k], due) << "speed " << speed << " frame " << k;
     }
+    EXPECT_EQ(clock.sleeps().size(), 2u) << "speed " << speed;  // the first frame is due at once
   }
   RadarLogOptions invalid;
   invalid.speed = 0;

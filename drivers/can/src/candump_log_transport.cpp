@@ -24,6 +24,7 @@ CandumpLogTransport::CandumpLogTransport(std::vector<io::CandumpRecord> records,
       options_(options),
       clock_(clock != nullptr ? clock : &steady_clock_) {
   assert(options_.IsValid());
+  if (options_.pace == ReplayPace::kRecorded) pacer_.emplace(options_.speed, clock_);
 }
 
 Result<std::unique_ptr<CandumpLogTransport>> CandumpLogTransport::Open(
@@ -42,22 +43,14 @@ Result<std::unique_ptr<CandumpLogTransport>> CandumpLogTransport::Open(
 Result<CanReception> CandumpLogTransport::Receive(Duration timeout) {
   assert(timeout >= Duration::zero());
   if (next_ == records_.size()) return CanReception{CanReception::Kind::kEndOfStream, {}};
-  if (options_.pace == ReplayPace::kRecorded) {
+  if (pacer_) {
+    const Timestamp due = pacer_->DueTime(records_[next_].stamp);
     const Timestamp now = clock_->Now();
-    if (next_ == 0) {
-      replay_start_ = now;
-    } else {
-      const Duration logged_offset = records_[next_].stamp - records_.front().stamp;
-      const Timestamp due =
-          replay_start_ + DurationFromSeconds(ToSeconds(logged_offset) / options_.speed);
-      if (due > now) {
-        if (due - now > timeout) {
-          clock_->SleepUntil(now + timeout);
-          return CanReception{CanReception::Kind::kTimeout, {}};
-        }
-        clock_->SleepUntil(due);
-      }
+    if (due - now > timeout) {
+      clock_->SleepUntil(now + timeout);
+      return CanReception{CanReception::Kind::kTimeout, {}};
     }
+    if (due > now) clock_->SleepUntil(due);
   }
   return CanReception{CanReception::Kind::kFrame, records_[next_++]};
 }

@@ -4,7 +4,6 @@
 #include <cassert>
 #include <cmath>
 #include <fstream>
-#include <thread>
 
 #include "radcal/can/ti_can_radar_decoder.hpp"
 #include "radcal/io/candump.hpp"
@@ -396,19 +395,13 @@ Result<RadarLogSummary> ReplayRadarLog(const std::filesystem::path& path,
   std::uint64_t frames = 0;
   std::uint64_t points = 0;
   std::uint64_t frames_without_points = 0;
-  // Recorded pace: frame k is due at wall time start + (stamp_k - stamp_0) / speed; a frame whose
-  // stamp goes backwards is due at once.
-  std::optional<std::pair<std::chrono::steady_clock::time_point, Timestamp>> pace_origin;
+  platform::SteadyClock steady_clock;
+  std::optional<platform::ReplayPacer> pacer;
+  if (options.pace == ReplayPace::kRecorded) {
+    pacer.emplace(options.speed, options.clock != nullptr ? options.clock : &steady_clock);
+  }
   const RadarFrameSink counting_sink = [&](RadarFrame&& frame) {
-    if (options.pace == ReplayPace::kRecorded) {
-      if (!pace_origin) pace_origin.emplace(std::chrono::steady_clock::now(), frame.stamp);
-      const double due_s = ToSeconds(frame.stamp - pace_origin->second) / options.speed;
-      if (due_s > 0) {
-        std::this_thread::sleep_until(
-            pace_origin->first + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                     std::chrono::duration<double>(due_s)));
-      }
-    }
+    if (pacer) pacer->WaitUntilDue(frame.stamp);
     ++frames;
     points += frame.points.size();
     frames_without_points += frame.points.empty() ? 1 : 0;

@@ -1,19 +1,19 @@
 // CandumpLogTransport: a candump log replayed as a CanTransport.
 //
 // Every frame is delivered with its logged time as the arrival stamp, so that a replay decodes to
-// the same stamped radar frames as the live drive did. Two paces:
+// the same stamped radar frames as the live drive did. Two paces (platform::ReplayPace):
 //   - kAsFastAsPossible: each Receive returns the next record at once (offline decoding, tests);
-//   - kRecorded: the first record is delivered at once and each later one when the clock has
-//     advanced by its logged offset from the first, divided by `speed` (2.0 replays twice as
-//     fast). Receive honours its timeout: if the next record is due later, it sleeps for the
-//     timeout and reports kTimeout. A log whose stamps step backwards (several interfaces merged)
-//     delivers the stepped-back records at once.
+//   - kRecorded: each record when platform::ReplayPacer says it is due (the first at once, the
+//     others at their logged offset from it divided by `speed`, stepped-back stamps at once).
+//     Receive honours its timeout: if the next record is due later, it sleeps for the timeout and
+//     reports kTimeout.
 // The clock is a seam (clock.hpp): the default SteadyClock for real replay, a ManualClock in tests.
 #pragma once
 
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,10 +21,11 @@
 #include "radcal/core/result.hpp"
 #include "radcal/io/candump.hpp"
 #include "radcal/platform/clock.hpp"
+#include "radcal/platform/replay_pacer.hpp"
 
 namespace radcal::can {
 
-enum class ReplayPace { kAsFastAsPossible, kRecorded };
+using platform::ReplayPace;
 
 struct CandumpReplayOptions {
   ReplayPace pace = ReplayPace::kAsFastAsPossible;
@@ -59,8 +60,8 @@ class CandumpLogTransport final : public CanTransport {
   CandumpReplayOptions options_;
   platform::SteadyClock steady_clock_;
   platform::Clock* clock_;
+  std::optional<platform::ReplayPacer> pacer_;  // kRecorded only
   std::size_t next_ = 0;
-  Timestamp replay_start_;  // clock time at which the first record was delivered
   std::vector<Error> line_errors_;
 };
 

@@ -34,6 +34,8 @@
 #include "radcal/can/ti_can_options.hpp"
 #include "radcal/core/radar_frame.hpp"
 #include "radcal/core/result.hpp"
+#include "radcal/platform/clock.hpp"
+#include "radcal/platform/replay_pacer.hpp"
 
 namespace radcal::replay {
 
@@ -46,17 +48,17 @@ std::optional<RadarLogFormat> RadarLogFormatFromString(std::string_view name);
 /// Looks at the start of the file. Errors: kNotFound / kIoError, kParseError when no format fits.
 Result<RadarLogFormat> DetectRadarLogFormat(const std::filesystem::path& path);
 
-/// How fast a replay delivers frames.
-enum class ReplayPace {
-  kAsFastAsPossible,  // offline processing, tests
-  kRecorded,          // each frame when its stamp is due, relative to the first (live simulation)
-};
+/// How fast a replay delivers frames: at once, or each when its stamp is due (ReplayPacer).
+using platform::ReplayPace;
 
 struct RadarLogOptions {
   RadarLogFormat format = RadarLogFormat::kAuto;
   ReplayPace pace = ReplayPace::kAsFastAsPossible;
   /// kRecorded: playback speed, 2 = twice as fast as recorded.
   double speed = 1.0;
+  /// kRecorded: the clock that paces the frames (it must outlive the replay); null is the
+  /// platform::SteadyClock.
+  platform::Clock* clock = nullptr;
   /// rosbag: the PointCloud2 topic; empty picks the only PointCloud2 topic of the bag.
   std::string rosbag_topic;
   /// ti-uart: rate of the radar's timeCpuCycles counter (R4F of xwr16xx/18xx/68xx: 200 MHz).
