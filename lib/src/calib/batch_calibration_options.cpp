@@ -5,6 +5,7 @@
 #include <string>
 
 #include "radcal/core/result.hpp"
+#include "radcal/geometry/rotation_matrix_check.hpp"
 
 namespace radcal::calib {
 namespace {
@@ -71,8 +72,7 @@ bool BatchCalibrationOptions::IsValid(std::string* error) const {
       return Fail(error, "prior.rotation_sigma_rad must be finite and > 0");
     }
     const Eigen::Matrix3d& R = prior->T_cr.R;
-    if (!R.allFinite() || !prior->T_cr.t.allFinite() ||
-        (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0.0) {
+    if (!geometry::IsRotationMatrix(R) || !prior->T_cr.t.allFinite()) {
       return Fail(error, "prior.T_cr must be finite with a rotation matrix");
     }
     for (const std::optional<Eigen::Vector3d>& held :

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "radcal/geometry/quaternion.hpp"
+#include "radcal/geometry/rotation_matrix_check.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::calib {
@@ -57,7 +58,7 @@ Result<Eigen::Matrix3d> RotationOf(const json& extrinsic, const std::filesystem:
       if (!row) return Invalid(path, "T_cam_radar.rotation_matrix must be 3 rows of 3 numbers");
       R.row(static_cast<Eigen::Index>(i)) = row->transpose();
     }
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0) {
+    if (!geometry::IsRotationMatrix(R)) {
       return Invalid(path, "T_cam_radar.rotation_matrix is not a rotation (R^T R != I or det < 0)");
     }
     from_matrix = R;

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "radcal/core/result.hpp"
+#include "radcal/geometry/rotation_matrix_check.hpp"
 
 namespace radcal::fiducial {
 
@@ -53,9 +54,7 @@ bool AprilTagLayout::IsValid(std::string* error) const {
       return Fail(error, which + ": size_m must be finite and > 0");
     }
     const Eigen::Matrix3d& R = tag.T_layout_tag.R;
-    if (!R.allFinite() || !tag.T_layout_tag.t.allFinite() ||
-        !((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-9) ||
-        !(R.determinant() > 0.0)) {
+    if (!geometry::IsRotationMatrix(R) || !tag.T_layout_tag.t.allFinite()) {
       return Fail(error, which + ": T_layout_tag must be a finite rigid transform");
     }
   }

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "radcal/core/result.hpp"
+#include "radcal/geometry/rotation_matrix_check.hpp"
 #include "radcal/geometry/so3.hpp"
 
 namespace radcal::sim {
@@ -36,8 +37,7 @@ bool MountingOptions::IsValid(std::string* error) const {
   }
   if (kind == MountingKind::kGiven) {
     const Eigen::Matrix3d& R = given_T_cr.R;
-    if (!R.allFinite() || !given_T_cr.t.allFinite() ||
-        (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-9 || R.determinant() < 0.0) {
+    if (!geometry::IsRotationMatrix(R) || !given_T_cr.t.allFinite()) {
       return Fail(error, "mounting.given_T_cr must be finite with a proper rotation matrix");
     }
   }
