@@ -12,6 +12,7 @@
 #include <string>
 
 #include "batch_test_support.hpp"
+#include "radcal/calib/batch_calibration_options.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/sim/scenario.hpp"
 
@@ -36,7 +37,8 @@ StaticSceneResult Check(const sim::Scenario& scenario, const CalibrationParamete
                         const std::vector<StampedPose>& poses) {
   const sim::RadarSimulatorOptions& radar = scenario.options.radar;
   return CheckStaticScene(scenario.radar_frames, poses, calibration, radar.azimuth_sigma_rad,
-                          radar.elevation_sigma_rad, StaticSceneOptions{});
+                          radar.elevation_sigma_rad, BatchCalibrationOptions{}.max_camera_gap_s,
+                          StaticSceneOptions{});
 }
 
 /// Per label: how many points there were, and how many of them the check kept.

@@ -149,7 +149,7 @@ void RefitOnTheStaticScene(const std::vector<RadarFrame>& radar_frames,
                            const CalibrationOptions& options, CalibrationReport* report) {
   StaticSceneResult scene = CheckStaticScene(radar_frames, camera_poses, report->result.parameters,
                                              report->azimuth_sigma_rad, report->elevation_sigma_rad,
-                                             options.static_scene);
+                                             options.batch.max_camera_gap_s, options.static_scene);
   report->static_scene_message = scene.message;
   report->static_scene_refused = !scene.applied;
   Report(options, "static scene: " + scene.message);

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 
+#include "radcal/core/pose_interpolation.hpp"
 #include "radcal/core/result.hpp"
 #include "radcal/radar/direction_noise.hpp"
 
@@ -63,12 +64,10 @@ std::optional<RadarPose> RadarPoseAt(const std::vector<StampedPose>& poses,
   if (!scale || !usable(a) || !usable(b)) {
     return std::nullopt;
   }
-  const double span = ToSeconds(b.stamp - a.stamp);
-  const double alpha = span > 0.0 ? ToSeconds(t - a.stamp) / span : 0.0;
-  const Eigen::Matrix3d R_wc =
-      a.q_world_body.normalized().slerp(alpha, b.q_world_body.normalized()).toRotationMatrix();
-  const Eigen::Vector3d p_wc = (1.0 - alpha) * a.p_world_body + alpha * b.p_world_body;
-  return RadarPose{R_wc * calibration.T_cr.R, *scale * p_wc + R_wc * calibration.T_cr.t, a.segment};
+  const InterpolatedPose T_wc = InterpolatePose(a, b, t);
+  const Eigen::Matrix3d R_wc = T_wc.q_world_body.toRotationMatrix();
+  return RadarPose{R_wc * calibration.T_cr.R,
+                   *scale * T_wc.p_world_body + R_wc * calibration.T_cr.t, a.segment};
 }
 
 }  // namespace
@@ -85,9 +84,6 @@ bool StaticSceneOptions::IsValid(std::string* error) const {
       !std::isfinite(range_sigma_m + relative_pose_sigma_m + tolerance_sigmas)) {
     return Fail(error, "static_scene: sigmas must be finite, range and tolerance positive");
   }
-  if (!(max_camera_gap_s > 0.0 && std::isfinite(max_camera_gap_s))) {
-    return Fail(error, "static_scene.max_camera_gap_s must be positive");
-  }
   if (!(max_unsupported_fraction >= 0.0 && max_unsupported_fraction <= 1.0)) {
     return Fail(error, "static_scene.max_unsupported_fraction must be in [0, 1]");
   }
@@ -98,7 +94,7 @@ StaticSceneResult CheckStaticScene(const std::vector<RadarFrame>& frames,
                                    const std::vector<StampedPose>& camera_poses,
                                    const CalibrationParameters& calibration,
                                    double azimuth_sigma_rad, double elevation_sigma_rad,
-                                   const StaticSceneOptions& options) {
+                                   double max_camera_gap_s, const StaticSceneOptions& options) {
   StaticSceneResult result;
   result.frames = frames;
   const std::vector<std::size_t> poses_by_time =
@@ -106,7 +102,7 @@ StaticSceneResult CheckStaticScene(const std::vector<RadarFrame>& frames,
   const std::vector<std::size_t> frames_by_time =
       OrderByStamp(frames.size(), [&](std::size_t i) { return frames[i].stamp; });
   const Duration tau = DurationFromSeconds(calibration.time_offset_s);
-  const Duration max_gap = DurationFromSeconds(options.max_camera_gap_s);
+  const Duration max_gap = DurationFromSeconds(max_camera_gap_s);
   const Duration window = DurationFromSeconds(options.support_window_s);
   std::vector<std::optional<RadarPose>> poses(frames.size());
   for (std::size_t k = 0; k < frames.size(); ++k) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "radcal/core/pose_interpolation.hpp"
 #include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 #include "radcal/spline/ceres_spline_helper.hpp"
@@ -115,26 +116,15 @@ ceres::CostFunction* MakeSegmentCost(Functor* functor, int num_blocks, int block
   return cost;
 }
 
-// Pose at time t (clamped to the samples): slerp and linear interpolation between neighbours.
-void InterpolatePose(const std::vector<StampedPose>& poses, Timestamp t, Eigen::Quaterniond* q,
-                     Eigen::Vector3d* p) {
-  if (t <= poses.front().stamp) {
-    *q = poses.front().q_world_body;
-    *p = poses.front().p_world_body;
-    return;
-  }
-  if (t >= poses.back().stamp) {
-    *q = poses.back().q_world_body;
-    *p = poses.back().p_world_body;
-    return;
-  }
+// Pose at time t, clamped to the samples, for a start only: InterpolatePose between the
+// neighbours, however far apart (a gap is bridged by the fit's smoothness prior, not refused).
+InterpolatedPose StartPoseAt(const std::vector<StampedPose>& poses, Timestamp t) {
+  if (t <= poses.front().stamp) return InterpolatePose(poses.front(), poses.front(), t);
+  if (t >= poses.back().stamp) return InterpolatePose(poses.back(), poses.back(), t);
   const auto after =
       std::upper_bound(poses.begin(), poses.end(), t,
                        [](Timestamp time, const StampedPose& pose) { return time < pose.stamp; });
-  const auto before = after - 1;
-  const double s = ToSeconds(t - before->stamp) / ToSeconds(after->stamp - before->stamp);
-  *q = before->q_world_body.slerp(s, after->q_world_body);
-  *p = (1.0 - s) * before->p_world_body + s * after->p_world_body;
+  return InterpolatePose(*(after - 1), *after, t);
 }
 
 }  // namespace
@@ -181,12 +171,9 @@ Result<PoseSplineFit<K>> FitPoseSpline(const std::vector<StampedPose>& poses,
     const double knot_offset = static_cast<double>(i) - 0.5 * (K - 2);
     const Timestamp peak(grid.t0().ns() +
                          std::llround(knot_offset * static_cast<double>(grid.dt_ns())));
-    Eigen::Quaterniond q;
-    Eigen::Vector3d p;
-    InterpolatePose(poses, peak, &q, &p);
-    q.normalize();
-    Eigen::Map<Eigen::Vector4d>(quaternions[i].data()) = q.coeffs();
-    Eigen::Map<Eigen::Vector3d>(positions[i].data()) = p;
+    const InterpolatedPose start = StartPoseAt(poses, peak);
+    Eigen::Map<Eigen::Vector4d>(quaternions[i].data()) = start.q_world_body.coeffs();
+    Eigen::Map<Eigen::Vector3d>(positions[i].data()) = start.p_world_body;
   }
 
   ceres::Problem problem;

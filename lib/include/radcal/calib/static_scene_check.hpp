@@ -56,8 +56,6 @@ struct StaticSceneOptions {
   /// tolerance is a tube around the point, and a dense scene puts some other scatterer in a wide
   /// tube: 3 sigma kept 9 % of the ghosts where 2.5 sigma kept 5 %.
   double tolerance_sigmas = 2.5;
-  /// Two camera poses farther apart than this do not give a pose between them [s].
-  double max_camera_gap_s = 0.2;
   /// When more than this fraction of the checked detections has no support, the trajectory or
   /// the calibration does not explain the radar's geometry: nothing is removed, and the message
   /// says so.
@@ -80,13 +78,16 @@ struct StaticSceneResult {
 };
 
 /// Checks every detection against the frames around it. `azimuth_sigma_rad` and
-/// `elevation_sigma_rad` are the radar's angle noise (one detection). Never fails: frames and
-/// poses out of time order are taken in time order; non-finite points, and frames without a usable
-/// pose around them, are kept unchecked.
+/// `elevation_sigma_rad` are the radar's angle noise (one detection). A frame's pose is
+/// interpolated between the two camera poses around it (InterpolatePose) when they are at most
+/// `max_camera_gap_s` apart: the batch's BatchCalibrationOptions::max_camera_gap_s, so that the
+/// check and the solve agree on where the camera saw the motion. Never fails: frames and poses out
+/// of time order are taken in time order; non-finite points, and frames without a usable pose
+/// around them, are kept unchecked.
 StaticSceneResult CheckStaticScene(const std::vector<RadarFrame>& frames,
                                    const std::vector<StampedPose>& camera_poses,
                                    const CalibrationParameters& calibration,
                                    double azimuth_sigma_rad, double elevation_sigma_rad,
-                                   const StaticSceneOptions& options);
+                                   double max_camera_gap_s, const StaticSceneOptions& options);
 
 }  // namespace radcal::calib
