@@ -29,6 +29,11 @@ add_subdirectory(drivers)
 add_subdirectory(tools)
 add_subdirectory(daemon)
 
+# Test and benchmark support that the product does not ship (synthetic image rendering).
+if(RADCAL_BUILD_TESTS OR RADCAL_BUILD_BENCH)
+  add_subdirectory(tests/support/render)
+endif()
+
 if(RADCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
