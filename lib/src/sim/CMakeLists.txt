@@ -12,4 +12,4 @@ add_library(radcal_sim STATIC
   trajectory.cpp)
 target_link_libraries(radcal_sim
   PUBLIC radcal_geometry radcal_core
-  PRIVATE ${OpenCV_LIBS} radcal_compile_options)
+  PRIVATE radcal_camera radcal_fiducial radcal_compile_options)

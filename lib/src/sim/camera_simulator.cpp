@@ -1,14 +1,14 @@
 #include "radcal/sim/camera_simulator.hpp"
 
-#include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
 #include <optional>
 
+#include "radcal/camera/camera_model.hpp"
 #include "radcal/core/result.hpp"
+#include "radcal/fiducial/pnp_solver.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/geometry/so3.hpp"
 
@@ -37,18 +37,17 @@ geometry::SE3<double> PlaceBoard(const CheckerboardOptions& board, const SensorR
   return T_s_board;
 }
 
+/// Tracker of the board with the product's PnP (fiducial::PnpSolver, what `radcal camera-poses`
+/// runs on a chessboard), so that the accuracy the simulation reports is that of the code users
+/// run, covariance included: the solver estimates the pixel noise from its own residuals, as it
+/// must on real images.
 class CheckerboardTracker {
  public:
   CheckerboardTracker(const CameraSimulatorOptions& options, double scale)
       : options_(options),
-        corners_m_(CheckerboardCorners(options.board, options.board.square_size_m)) {
-    const PinholeIntrinsics& k = options.intrinsics;
-    camera_matrix_ =
-        (cv::Mat_<double>(3, 3) << k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0);
-    for (const Eigen::Vector3d& p :
-         CheckerboardCorners(options.board, options.board.square_size_m / scale)) {
-      told_corners_.emplace_back(p.x(), p.y(), p.z());
-    }
+        corners_m_(CheckerboardCorners(options.board, options.board.square_size_m)),
+        told_corners_(CheckerboardCorners(options.board, options.board.square_size_m / scale)),
+        pnp_(Camera(options.intrinsics), PnpOptionsFor(options.board)) {
     const double s = options.board.square_size_m;
     const double x0 = -s;
     const double x1 = (options.board.squares_x - 1) * s;
@@ -69,65 +68,42 @@ class CheckerboardTracker {
     for (const Eigen::Vector3d& corner : outline_m_) {
       if (!InsideImage(T_c_board * corner)) return std::nullopt;
     }
-    std::vector<cv::Point2d> image_points;
-    image_points.reserve(corners_m_.size());
+    std::vector<Eigen::Vector2d> pixels;
+    pixels.reserve(corners_m_.size());
     const double sigma = options_.board.corner_sigma_px;
     for (const Eigen::Vector3d& corner : corners_m_) {
       const Eigen::Vector2d uv = Project(T_c_board * corner);
       const double du = rng.Gaussian(sigma);
       const double dv = rng.Gaussian(sigma);
-      image_points.emplace_back(uv.x() + du, uv.y() + dv);
+      pixels.emplace_back(uv.x() + du, uv.y() + dv);
     }
-    cv::Mat rvec;
-    cv::Mat tvec;
-    const cv::Mat no_distortion;
-    if (!cv::solvePnP(told_corners_, image_points, camera_matrix_, no_distortion, rvec, tvec, false,
-                      cv::SOLVEPNP_IPPE)) {
-      return std::nullopt;
-    }
-    cv::solvePnPRefineLM(told_corners_, image_points, camera_matrix_, no_distortion, rvec, tvec);
-    cv::Mat R_cv;
-    cv::Rodrigues(rvec, R_cv);
-    geometry::SE3<double> T_c_board_est;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) T_c_board_est.R(r, c) = R_cv.at<double>(r, c);
-      T_c_board_est.t[r] = tvec.at<double>(r);
-    }
-    if (!T_c_board_est.R.allFinite() || !T_c_board_est.t.allFinite()) return std::nullopt;
-    const std::optional<Eigen::Matrix<double, 6, 6>> covariance =
-        PoseCovariance(rvec, tvec, T_c_board_est);
-    if (!covariance) return std::nullopt;
-    return TrackedPose{T_c_board_est.Inverse(), *covariance};
+    // FiducialPose's covariance layout (left perturbation of R_wc in w, then t_wc in w) is the
+    // StampedPose convention, with the board as w.
+    const fiducial::FiducialPose pose = pnp_.Solve(told_corners_, pixels);
+    if (!pose.ok()) return std::nullopt;
+    return TrackedPose{pose.T_wc, pose.covariance};
   }
 
  private:
-  // First-order covariance of the PnP pose from the corner noise: sigma^2 (J^T J)^-1 over
-  // (rvec, tvec) of T_c_board, carried to T_board_c in the StampedPose convention. With
-  // T_c_board = (R, t) perturbed as R <- Exp(d_phi) R (d_phi = J_l(rvec) d_rvec), t <- t + d_t:
-  //   d_theta_board = -R^T d_phi,   d_p_board = -R^T [t]x d_phi - R^T d_t.
-  std::optional<Eigen::Matrix<double, 6, 6>> PoseCovariance(
-      const cv::Mat& rvec, const cv::Mat& tvec, const geometry::SE3<double>& T_c_board) const {
-    std::vector<cv::Point2d> projected;
-    cv::Mat jacobian;
-    cv::projectPoints(told_corners_, rvec, tvec, camera_matrix_, cv::Mat(), projected, jacobian);
-    Eigen::MatrixXd J(jacobian.rows, 6);
-    for (int r = 0; r < jacobian.rows; ++r) {
-      for (int c = 0; c < 6; ++c) J(r, c) = jacobian.at<double>(r, c);
-    }
-    const Eigen::Matrix<double, 6, 6> information = J.transpose() * J;
-    Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(information);
-    if (!lu.isInvertible()) return std::nullopt;
-    const double sigma = options_.board.corner_sigma_px;
-    const Eigen::Matrix<double, 6, 6> cov_rvec_tvec = sigma * sigma * lu.inverse();
-    const Eigen::Vector3d rotation_vector(rvec.at<double>(0), rvec.at<double>(1),
-                                          rvec.at<double>(2));
-    const Eigen::Matrix3d Rt = T_c_board.R.transpose();
-    Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
-    G.block<3, 3>(0, 0) = -Rt * geometry::LeftJacobianSO3<double>(rotation_vector);
-    G.block<3, 3>(3, 0) = -Rt * geometry::Hat<double>(T_c_board.t) *
-                          geometry::LeftJacobianSO3<double>(rotation_vector);
-    G.block<3, 3>(3, 3) = -Rt;
-    return G * cov_rvec_tvec * G.transpose();
+  static camera::CameraModel Camera(const PinholeIntrinsics& k) {
+    camera::CameraModel camera;
+    camera.width_px = k.width_px;
+    camera.height_px = k.height_px;
+    camera.fx_px = k.fx_px;
+    camera.fy_px = k.fy_px;
+    camera.cx_px = k.cx_px;
+    camera.cy_px = k.cy_px;
+    return camera;
+  }
+
+  // The product's gate on the reprojection RMS (1 px) suits real corner detectors; the simulator
+  // may be asked for noisier corners. The RMS over the corners is about sqrt(2) sigma, so a gate of
+  // 5 sigma refuses only a failed fit, never the noise the simulation asked for.
+  static fiducial::PnpOptions PnpOptionsFor(const CheckerboardOptions& board) {
+    fiducial::PnpOptions options;
+    options.max_reprojection_rms_px =
+        std::max(options.max_reprojection_rms_px, 5.0 * board.corner_sigma_px);
+    return options;
   }
 
   Eigen::Vector2d Project(const Eigen::Vector3d& p_c) const {
@@ -146,9 +122,9 @@ class CheckerboardTracker {
 
   const CameraSimulatorOptions& options_;
   std::vector<Eigen::Vector3d> corners_m_;
-  std::vector<cv::Point3d> told_corners_;
+  std::vector<Eigen::Vector3d> told_corners_;
   std::array<Eigen::Vector3d, 4> outline_m_;
-  cv::Mat camera_matrix_;
+  fiducial::PnpSolver pnp_;
 };
 
 }  // namespace

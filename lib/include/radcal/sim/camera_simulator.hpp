@@ -11,8 +11,8 @@
 //   kCheckerboardPnp thesis 5.6.1: a checkerboard (12 x 10 squares of 9.9 cm by default) stands
 //   ahead
 //                    of the camera's rest pose; its inner corners are projected through a pinhole
-//                    camera, Gaussian pixel noise is added, and cv::solvePnP (IPPE, then
-//                    Levenberg-Marquardt) recovers the pose, so w is the board frame (x along the
+//                    camera, Gaussian pixel noise is added, and the product's PnP
+//                    (fiducial::PnpSolver) recovers the pose, so w is the board frame (x along the
 //                    columns, y along the rows, z into the board) and the pose noise is what the
 //                    pixel noise implies. An unknown scale is simulated as the thesis does: the
 //                    tracker is told a square size of square_size_m / scale. A frame in which the

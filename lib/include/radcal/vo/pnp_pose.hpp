@@ -6,6 +6,12 @@
 // (cv::solvePnPRefineLM) minimises the reprojection error over the inliers, and the inliers are
 // re-selected with the refined pose. Observations are normalised coordinates; they are scaled by
 // one focal length so that the RANSAC threshold and the reported RMS are in pixels.
+//
+// Why not fiducial::PnpSolver: a target's corners are known to belong to it, so that solver fits
+// every correspondence, in distorted pixels, and reports a covariance; the odometry's
+// correspondences include tracks that slid onto another surface, so this one must find the
+// inliers first (RANSAC) and has no use for a covariance of a pose the window bundle adjustment
+// refines anyway.
 #pragma once
 
 #include <Eigen/Core>
