@@ -199,29 +199,80 @@ TEST_F(CalibrateCommand, TooShortAWindowFailsWithExitCode4AndNoNumbers) {
   EXPECT_FALSE(result.contains("unreliable_estimate"));
 }
 
-TEST_F(CalibrateCommand, UnreadableInputsAndBadOptionsAreNamed) {
+// Leaves a result.json of an earlier run at `path`, to see that a failing run does not keep it.
+void WriteStaleResult(const fs::path& path) {
+  std::ofstream(path) << R"({"format": "radcal.calibration", "status": "ok"})";
+}
+
+TEST_F(CalibrateCommand, UnreadableInputsWriteAFailedResultNamingTheReason) {
+  const fs::path out = Path("unreadable.json");
+  const std::string camera = " --camera-poses " + (Recording() / "camera_tum.txt").string();
   std::string output;
-  const std::string out = " --out " + Path("never.json").string();
-  EXPECT_EQ(RunRadcal("calibrate --radar /nonexistent.csv --camera-poses " +
-                          (Recording() / "camera_tum.txt").string() + out,
-                      &output),
-            1);
+
+  WriteStaleResult(out);
+  EXPECT_EQ(
+      RunRadcal("calibrate --radar /nonexistent.csv" + camera + " --out " + out.string(), &output),
+      1);
   EXPECT_NE(output.find("/nonexistent.csv"), std::string::npos) << output;
+  json result = ReadJson(out);
+  EXPECT_EQ(result["format"], "radcal.calibration");
+  EXPECT_EQ(result["status"], "failed");
+  EXPECT_NE(result["message"].get<std::string>().find("/nonexistent.csv"), std::string::npos)
+      << result["message"];
+  EXPECT_TRUE(result["T_cam_radar"].is_null());
+  EXPECT_TRUE(result["stddev"].is_null());
+  EXPECT_EQ(result["counts"]["radar_frames_total"], 0);
+  EXPECT_EQ(result["inputs"]["radar"], "/nonexistent.csv");
 
   std::ofstream(Path("garbage.txt")) << "not a pose\n";
-  EXPECT_EQ(RunRadcal("calibrate --radar " + (Recording() / "radar_detections.csv").string() +
-                          " --camera-poses " + Path("garbage.txt").string() + out,
-                      &output),
-            1);
+  WriteStaleResult(out);
+  EXPECT_EQ(
+      RunRadcal("calibrate --radar " + (Recording() / "radar_detections.csv").string() +
+                    " --camera-poses " + Path("garbage.txt").string() + " --out " + out.string(),
+                &output),
+      1);
+  result = ReadJson(out);
+  EXPECT_EQ(result["status"], "failed");
+  EXPECT_NE(result["message"].get<std::string>().find("garbage.txt"), std::string::npos)
+      << result["message"];
+
   std::ofstream(Path("bad_prior.json")) << "{\"T_cam_radar\": {\"translation_m\": [0, 0]}}";
-  EXPECT_EQ(RunRadcal("calibrate " + Inputs() + " --prior " + Path("bad_prior.json").string() + out,
+  WriteStaleResult(out);
+  EXPECT_EQ(RunRadcal("calibrate " + Inputs() + " --prior " + Path("bad_prior.json").string() +
+                          " --out " + out.string(),
                       &output),
             1);
   EXPECT_NE(output.find("rotation_matrix or quaternion_wxyz"), std::string::npos) << output;
-  EXPECT_EQ(RunRadcal("calibrate " + Inputs() + " --residual magic" + out, &output), 2);
-  EXPECT_EQ(RunRadcal("calibrate " + Inputs() + " --from 5 --to 3" + out, &output), 2);
+  result = ReadJson(out);
+  EXPECT_EQ(result["status"], "failed");
+  EXPECT_NE(result["message"].get<std::string>().find("--prior"), std::string::npos)
+      << result["message"];
+}
+
+TEST_F(CalibrateCommand, UsageErrorsRemoveAnEarlierResultAndWriteNone) {
+  const fs::path out = Path("usage.json");
+  const std::string out_option = " --out " + out.string();
+  std::string output;
+  for (const char* arguments :
+       {" --residual magic", " --from 5 --to 3", " --knot-spacing 0", " --no-such-option"}) {
+    WriteStaleResult(out);
+    EXPECT_EQ(RunRadcal("calibrate " + Inputs() + arguments + out_option, &output), 2) << arguments;
+    EXPECT_FALSE(fs::exists(out)) << arguments << " left the earlier result";
+  }
   EXPECT_EQ(RunRadcal("calibrate " + Inputs(), &output), 2) << "--out is required";
-  EXPECT_FALSE(fs::exists(Path("never.json")));
+
+  // --out naming a folder is refused, and the folder stays.
+  const fs::path folder = Path("a_folder");
+  fs::create_directory(folder);
+  EXPECT_EQ(
+      RunRadcal("calibrate " + Inputs() + " --residual magic --out " + folder.string(), &output),
+      2);
+  EXPECT_TRUE(fs::is_directory(folder));
+
+  // --help is no failure: an existing result stays.
+  WriteStaleResult(out);
+  EXPECT_EQ(RunRadcal("calibrate --help" + out_option, &output), 0);
+  EXPECT_TRUE(fs::exists(out));
 }
 
 // Planar driving: degenerate without a prior (exit 3, no main numbers); the truth handed back as

@@ -1,10 +1,16 @@
 // `radcal calibrate`: the offline spatiotemporal calibration of a recorded radar log against
-// camera poses, with no initial guess. Writes result.json (schema in the README) and prints a
+// camera poses, with no initial guess. Writes result.json (schema in docs/formats.md) and prints a
 // summary; the exit code says whether the answer can be used.
+//
+// The file at --out always belongs to the last run, so that a script never reads an earlier
+// run's answer after a failure: a calibration (exit 0, 3, 4) and a run that could not read its
+// inputs (exit 1) write result.json, the latter with status "failed" and the reason as message; a
+// usage error (exit 2) and a result that could not be written remove a result.json left there.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -138,6 +144,49 @@ void PrintComparison(const calib::CalibrationParameters& p, const calib::Extrins
   }
 }
 
+// Removes what an earlier run left at `out`: only a regular file, never a folder named by mistake.
+void RemoveStaleResult(const std::optional<std::string>& out) {
+  if (!out) return;
+  std::error_code error;
+  if (std::filesystem::symlink_status(*out, error).type() != std::filesystem::file_type::regular) {
+    return;
+  }
+  if (!std::filesystem::remove(*out, error) && error) {
+    std::fprintf(stderr, "radcal calibrate: cannot remove the earlier %s: %s\n", out->c_str(),
+                 error.message().c_str());
+  }
+}
+
+// Writes result.json; when that fails, no earlier result may stand in for this run's.
+bool WriteResult(const std::string& out, const calib::CalibrationReport& report,
+                 const calib::CalibrationOptions& options, const calib::CalibrationInputs& inputs) {
+  const std::string json = calib::CalibrationResultJson(report, options, inputs).dump(2) + "\n";
+  if (Status written = io::WriteFileAtomically(out, json); !written.ok()) {
+    std::fprintf(stderr, "radcal calibrate: %s\n", written.error().ToString().c_str());
+    RemoveStaleResult(out);
+    return false;
+  }
+  return true;
+}
+
+// A run that could not read what it was given: the reason on stderr and as the message of a
+// failed result.json (no numbers, no counts: nothing was calibrated).
+int InputFailure(const std::string& reason, const std::string& out,
+                 const calib::CalibrationOptions& options, const calib::CalibrationInputs& inputs) {
+  std::fprintf(stderr, "radcal calibrate: %s\n", reason.c_str());
+  calib::CalibrationReport report;
+  report.result.status = calib::CalibrationStatus::kFailed;
+  report.result.message = reason;
+  WriteResult(out, report, options, inputs);
+  return kExitFailure;
+}
+
+// A usage error: the command line asked for nothing that can run.
+int UsageFailureWithoutResult(const Error& error, const std::optional<std::string>& out) {
+  RemoveStaleResult(out);
+  return UsageFailure(error);
+}
+
 int ExitCodeOf(calib::CalibrationStatus status) {
   switch (status) {
     case calib::CalibrationStatus::kOk:
@@ -158,7 +207,9 @@ int RunCalibrate(const Arguments& args) {
       {"--camera-poses", "FILE", "camera poses T_world_camera (required)"},
       {"--camera-format", "FORMAT", "tum | rosbag (default: rosbag for *.bag, else tum)"},
       {"--camera-topic", "T", "rosbag: geometry_msgs/PoseStamped or nav_msgs/Odometry topic"},
-      {"--out", "JSON", "result file to write (required); written for every outcome"},
+      {"--out", "JSON",
+       "result file to write (required); on exit 1 it says failed and why, on exit 2 an "
+       "earlier one is removed"},
       {"--metric", "", "the camera poses are metric (fiducial, stereo, GNSS): scale fixed to 1"},
       {"--time-offset-window", "S", "search the time offset in [-S, S] (default 0.25)"},
       {"--knot-spacing", "S", "B-spline knot spacing (default 0.1)"},
@@ -188,7 +239,11 @@ int RunCalibrate(const Arguments& args) {
       "Exit codes: 0 ok, 1 unreadable input or unwritable output, 2 usage, 3 degenerate motion,\n"
       "4 calibration failed (too little or inconsistent data); result.json says why.",
       std::move(specs));
-  if (const auto exit_code = command_line.ParseOrExit(args)) return *exit_code;
+  if (const auto exit_code = command_line.ParseOrExit(args)) {
+    if (*exit_code != kExitOk) RemoveStaleResult(command_line.Value("--out"));
+    return *exit_code;
+  }
+  const std::optional<std::string> out_path = command_line.Value("--out");
 
   const auto radar_path = command_line.String("--radar", std::nullopt);
   const auto camera_path = command_line.String("--camera-poses", std::nullopt);
@@ -205,22 +260,26 @@ int RunCalibrate(const Arguments& args) {
   if (const Error* error =
           FirstError(radar_path, camera_path, out, log_options, window_s, knot_spacing_s, residual,
                      from_s, to_s, camera_topic, doppler_sigma))
-    return UsageFailure(*error);
+    return UsageFailureWithoutResult(*error, out_path);
   const bool is_bag =
       camera_path->size() > 4 && camera_path->compare(camera_path->size() - 4, 4, ".bag") == 0;
   const auto camera_format = command_line.String("--camera-format", is_bag ? "rosbag" : "tum");
-  if (!camera_format.ok()) return UsageFailure(camera_format.error());
+  if (!camera_format.ok()) return UsageFailureWithoutResult(camera_format.error(), out_path);
   if (*camera_format != "tum" && *camera_format != "rosbag") {
-    return UsageFailure(Error{ErrorCode::kInvalidArgument, "calibrate: unknown --camera-format '" +
-                                                               *camera_format + "' (tum, rosbag)"});
+    return UsageFailureWithoutResult(
+        Error{ErrorCode::kInvalidArgument,
+              "calibrate: unknown --camera-format '" + *camera_format + "' (tum, rosbag)"},
+        out_path);
   }
   if (*residual != "doppler" && *residual != "ego-velocity") {
-    return UsageFailure(
+    return UsageFailureWithoutResult(
         Error{ErrorCode::kInvalidArgument,
-              "calibrate: unknown --residual '" + *residual + "' (doppler, ego-velocity)"});
+              "calibrate: unknown --residual '" + *residual + "' (doppler, ego-velocity)"},
+        out_path);
   }
   if (!(*from_s < *to_s)) {
-    return UsageFailure(Error{ErrorCode::kInvalidArgument, "calibrate: --from must be < --to"});
+    return UsageFailureWithoutResult(
+        Error{ErrorCode::kInvalidArgument, "calibrate: --from must be < --to"}, out_path);
   }
 
   calib::CalibrationOptions options;
@@ -235,21 +294,22 @@ int RunCalibrate(const Arguments& args) {
   const Progress progress(!command_line.Has("--quiet"));
   options.progress = progress;
 
+  // What this run was asked to read, recorded in result.json whatever happens next; the radar
+  // format becomes the one recognised once the log is read.
+  calib::CalibrationInputs inputs{*radar_path, replay::ToString(log_options->format), *camera_path,
+                                  *camera_format};
+
   // Side files first: a typo in a prior should not cost the user a long read.
   if (auto prior_path = command_line.Value("--prior")) {
     Result<calib::ExtrinsicPrior> prior = PriorFrom(*prior_path);
-    if (!prior.ok()) {
-      std::fprintf(stderr, "radcal calibrate: --prior %s\n", prior.error().ToString().c_str());
-      return kExitFailure;
-    }
+    if (!prior.ok())
+      return InputFailure("--prior " + prior.error().ToString(), *out, options, inputs);
     options.batch.prior = *prior;
   }
   if (auto guess_path = command_line.Value("--initial-guess")) {
     Result<calib::ExtrinsicFile> guess = calib::ReadExtrinsicFile(*guess_path);
     if (!guess.ok()) {
-      std::fprintf(stderr, "radcal calibrate: --initial-guess %s\n",
-                   guess.error().ToString().c_str());
-      return kExitFailure;
+      return InputFailure("--initial-guess " + guess.error().ToString(), *out, options, inputs);
     }
     calib::CalibrationParameters start;
     start.T_cr = guess->T_cr;
@@ -261,32 +321,24 @@ int RunCalibrate(const Arguments& args) {
   if (auto reference_path = command_line.Value("--reference")) {
     Result<calib::ExtrinsicFile> file = calib::ReadExtrinsicFile(*reference_path);
     if (!file.ok()) {
-      std::fprintf(stderr, "radcal calibrate: --reference %s\n", file.error().ToString().c_str());
-      return kExitFailure;
+      return InputFailure("--reference " + file.error().ToString(), *out, options, inputs);
     }
     reference = *file;
   }
   if (std::string why; !options.IsValid(&why)) {
-    std::fprintf(stderr, "radcal calibrate: %s\n", why.c_str());
-    return kExitUsage;
+    return UsageFailureWithoutResult(Error{ErrorCode::kInvalidArgument, "calibrate: " + why},
+                                     out_path);
   }
 
   progress("reading camera poses " + *camera_path);
   Result<std::vector<StampedPose>> poses =
       ReadCameraPoses(*camera_path, *camera_format, *camera_topic);
-  if (!poses.ok()) {
-    std::fprintf(stderr, "radcal calibrate: %s\n", poses.error().ToString().c_str());
-    return kExitFailure;
-  }
+  if (!poses.ok()) return InputFailure(poses.error().ToString(), *out, options, inputs);
   progress("reading radar log " + *radar_path);
   Result<replay::RadarLog> radar = replay::ReadRadarLog(*radar_path, *log_options);
-  if (!radar.ok()) {
-    std::fprintf(stderr, "radcal calibrate: %s\n", radar.error().ToString().c_str());
-    return kExitFailure;
-  }
+  if (!radar.ok()) return InputFailure(radar.error().ToString(), *out, options, inputs);
+  inputs.radar_format = replay::ToString(radar->summary.format);
 
-  calib::CalibrationInputs inputs{*radar_path, replay::ToString(radar->summary.format),
-                                  *camera_path, *camera_format};
   std::size_t poses_backwards = 0;
   std::size_t radar_backwards = 0;
   if (!poses->empty()) {
@@ -310,11 +362,7 @@ int RunCalibrate(const Arguments& args) {
 
   const calib::CalibrationReport report = calib::Calibrate(radar->frames, *poses, options);
   const calib::CalibrationResult& r = report.result;
-  const std::string json = calib::CalibrationResultJson(report, options, inputs).dump(2) + "\n";
-  if (Status written = io::WriteFileAtomically(*out, json); !written.ok()) {
-    std::fprintf(stderr, "radcal calibrate: %s\n", written.error().ToString().c_str());
-    return kExitFailure;
-  }
+  if (!WriteResult(*out, report, options, inputs)) return kExitFailure;
 
   std::printf("radcal calibrate: %s  (%s radar log, %zu frames; %zu camera poses; %s residual)\n",
               calib::ToString(r.status), inputs.radar_format.c_str(), radar->frames.size(),
