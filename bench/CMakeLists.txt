@@ -24,7 +24,7 @@ target_link_libraries(radcal_batch_calibration_bench PRIVATE radcal_calib radcal
                                                              radcal_compile_options)
 
 find_package(Threads REQUIRED)
-# Not a Google Benchmark: the accuracy study of the README (thesis protocol, CRB, NEES).
+# Not a Google Benchmark: the accuracy study of docs/accuracy.md (thesis protocol, CRB, NEES).
 add_executable(radcal_calibration_accuracy_bench calibration_accuracy_bench.cpp)
 target_link_libraries(radcal_calibration_accuracy_bench PRIVATE radcal_calib radcal_radar radcal_sim
                                                                 Threads::Threads

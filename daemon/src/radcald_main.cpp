@@ -1,4 +1,4 @@
-// radcald: the on-vehicle radar-to-camera calibration service (README.md, daemon/README.md).
+// radcald: the on-vehicle radar-to-camera calibration service (docs/radcald.md).
 //
 //   radcald [--config FILE]                       run as configured (live sources)
 //   radcald --check-config FILE                   report every problem of FILE, exit 0 / 1

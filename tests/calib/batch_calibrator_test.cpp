@@ -139,7 +139,7 @@ TEST(BatchCalibratorTest, CovarianceIsConsistentOverSeedsHandheldDoppler) {
 // strong; weighting each pose by it keeps the covariance consistent on agile motion at high
 // corner noise, where one common sigma per pose gave a mean NEES of 12 to 17. Same chi-square
 // bounds as above. Without outliers: a multipath ghost whose Doppler error is below the noise
-// passes every robust loss and biases the scale slightly (see the README), which is not what this
+// passes every robust loss and biases the scale slightly (docs/accuracy.md), which is not what this
 // test is about.
 TEST(BatchCalibratorTest, CovarianceIsConsistentWithPnpPoseCovariancesAgile) {
   const double sum = SumOfNeesOverSixSeeds([](std::uint64_t seed) {

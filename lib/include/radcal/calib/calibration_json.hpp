@@ -13,7 +13,7 @@
 //   "time_offset_s": tau,  "scale": s
 // T_cam_radar maps radar-frame points into the camera frame (p_c = R_cr p_r + t_cr); a radar
 // measurement stamped t happened at camera-clock time t + tau; metric length = s x camera length.
-// The full result.json schema is in the README.
+// The full result.json schema is in docs/formats.md.
 #pragma once
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 // Result<T>: the error channel for I/O, configuration and protocol failures.
 //
-// radcal uses three error channels (see README, "Conventions for contributors"):
+// radcal uses three error channels (see docs/conventions.md, "Conventions for contributors"):
 //   - programmer errors (a violated precondition) abort through assert;
 //   - numerical failure returns bool or std::optional;
 //   - anything caused by the outside world (a file, a device, a user's option) returns a Result
