@@ -1,6 +1,6 @@
 # radcal_ti_mmwave: TI mmWave frame packets (SDK 1.x/2.x/3.x out-of-box demo and the 3-D People
-# Counting lab), their streaming UART decoder, cycle-counter timestamps and the host-timestamped
-# chunk container.
+# Counting lab), their streaming UART decoder, cycle-counter timestamps and the replay of a
+# host-timestamped chunk container (the container itself is a recorded format: radcal_io).
 add_library(radcal_ti_mmwave STATIC
   src/cpu_cycle_clock.cpp
   src/frame_packet.cpp

@@ -14,6 +14,8 @@
 namespace radcal::ti_mmwave {
 namespace {
 
+using io::HostTimestampedChunkReader;
+
 struct Errors {
   double raw_rms_ms;
   double refined_rms_ms;

@@ -11,6 +11,11 @@
 namespace radcal::ti_mmwave {
 namespace {
 
+using io::HostTimestampedChunk;
+using io::HostTimestampedChunkReader;
+using io::kHostChunkPayloadSize;
+using io::kHostChunkRecordSize;
+
 std::string Record(std::uint64_t host_ms, std::uint8_t fill) {
   std::string record(kHostChunkRecordSize, static_cast<char>(fill));
   std::memcpy(record.data(), &host_ms, sizeof host_ms);

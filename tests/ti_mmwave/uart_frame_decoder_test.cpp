@@ -17,6 +17,9 @@
 namespace radcal::ti_mmwave {
 namespace {
 
+using io::HostTimestampedChunkReader;
+using io::kHostChunkRecordSize;
+
 using testing::AccountedBytes;
 using testing::Decoded;
 using testing::DecodeStream;

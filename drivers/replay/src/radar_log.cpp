@@ -8,6 +8,7 @@
 #include "radcal/can/ti_can_radar_decoder.hpp"
 #include "radcal/io/candump.hpp"
 #include "radcal/io/chunked_byte_reader.hpp"
+#include "radcal/io/host_timestamped_chunks.hpp"
 #include "radcal/io/radar_csv.hpp"
 #include "radcal/rosbag/bag.hpp"
 #include "radcal/rosbag/point_cloud2.hpp"
@@ -47,7 +48,7 @@ bool StartsWith(const std::vector<std::uint8_t>& bytes, std::string_view prefix)
 
 // The chunk container: the first records' stamps are plausible and do not go backwards.
 bool LooksLikeHostChunks(const std::vector<std::uint8_t>& head, std::uintmax_t file_size) {
-  using ti_mmwave::kHostChunkRecordSize;
+  using io::kHostChunkRecordSize;
   if (file_size < kHostChunkRecordSize || file_size % kHostChunkRecordSize != 0) return false;
   std::uint64_t previous = 0;
   for (std::size_t offset = 0; offset + 8 <= head.size(); offset += kHostChunkRecordSize) {
@@ -173,7 +174,7 @@ Result<RadarLogSummary> ReplayTiUart(const std::filesystem::path& path,
 
 Result<RadarLogSummary> ReplayTiChunks(const std::filesystem::path& path,
                                        const RadarLogOptions& options, const RadarFrameSink& sink) {
-  auto reader = ti_mmwave::HostTimestampedChunkReader::Open(path);
+  auto reader = io::HostTimestampedChunkReader::Open(path);
   if (!reader.ok()) return reader.error();
   ti_mmwave::UartDecoderOptions decoder_options;
   decoder_options.baud_rate = options.baud_rate;

@@ -1,5 +1,6 @@
 # radcal_io: strict readers and writers for the file formats radcal exchanges
-# (decimal time, TUM poses, radar CSV, candump logs, raw byte captures), all written atomically.
+# (decimal time, TUM poses, radar CSV, candump logs, raw byte captures, the host-timestamped chunk
+# container), all written atomically.
 add_library(radcal_io STATIC
   atomic_file.cpp
   byte_capture.cpp
@@ -7,6 +8,7 @@ add_library(radcal_io STATIC
   candump.cpp
   chunked_byte_reader.cpp
   decimal_time.cpp
+  host_timestamped_chunks.cpp
   radar_csv.cpp
   text_input.cpp
   tum_poses.cpp)
