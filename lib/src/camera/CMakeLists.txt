@@ -3,5 +3,5 @@
 find_package(yaml-cpp REQUIRED GLOBAL)
 add_library(radcal_camera STATIC camera_model.cpp load_camera_model.cpp)
 target_link_libraries(radcal_camera
-  PUBLIC radcal_core radcal_geometry Eigen3::Eigen opencv_core opencv_calib3d
+  PUBLIC radcal_core Eigen3::Eigen opencv_core
   PRIVATE yaml-cpp radcal_compile_options)
