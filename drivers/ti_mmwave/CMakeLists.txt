@@ -8,4 +8,4 @@ add_library(radcal_ti_mmwave STATIC
   src/people_counting_packet.cpp
   src/uart_frame_decoder.cpp)
 target_include_directories(radcal_ti_mmwave PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(radcal_ti_mmwave PUBLIC radcal_core radcal_io PRIVATE radcal_compile_options)
+target_link_libraries(radcal_ti_mmwave PUBLIC radcal_core radcal_io PRIVATE radcal_platform radcal_compile_options)

@@ -19,3 +19,5 @@ target_link_libraries(radcal PRIVATE radcal_command_line radcal_state radcal_sim
                                      radcal_camera radcal_fiducial radcal_vo radcal_camera_capture opencv_imgproc
                                      nlohmann_json::nlohmann_json spdlog::spdlog
                                      radcal_compile_options)
+# Frames into poses (sources::FramePoseEstimator), shared with radcald.
+target_link_libraries(radcal PRIVATE radcal_sources)

@@ -20,10 +20,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <map>
 #include <memory>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
 #include <string>
@@ -37,9 +35,9 @@
 #include "radcal/core/stamped_pose.hpp"
 #include "radcal/fiducial/apriltag_pose_estimator.hpp"
 #include "radcal/fiducial/chessboard_pose_estimator.hpp"
-#include "radcal/fiducial/chessboard_tracker.hpp"
 #include "radcal/io/decimal_time.hpp"
 #include "radcal/io/tum_poses.hpp"
+#include "radcal/sources/frame_pose_estimator.hpp"
 #include "radcal/vo/visual_odometry.hpp"
 
 namespace radcal::cli {
@@ -91,61 +89,6 @@ Result<fiducial::ChessboardOptions> ParseBoard(const std::string& text) {
   options.square_size_m = *square_m;
   if (std::string why; !options.IsValid(&why)) return Usage("--board " + text + ": " + why);
   return options;
-}
-
-/// 8-bit gray of an 8-bit 1, 3 (BGR) or 4 (BGRA) channel image; nullopt for anything else. Both
-/// the odometry and the detectors work on intensity only.
-std::optional<cv::Mat> ToGray(const cv::Mat& image) {
-  if (image.empty() || image.depth() != CV_8U) return std::nullopt;
-  cv::Mat gray;
-  switch (image.channels()) {
-    case 1:
-      return image;
-    case 3:
-      cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-      return gray;
-    case 4:
-      cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
-      return gray;
-    default:
-      return std::nullopt;
-  }
-}
-
-StampedPose ToStampedPose(Timestamp stamp, const geometry::SE3<double>& T_wc) {
-  StampedPose pose;
-  pose.stamp = stamp;
-  pose.q_world_body = Eigen::Quaterniond(T_wc.R).normalized();
-  pose.p_world_body = T_wc.t;
-  return pose;
-}
-
-/// One frame's outcome: a pose, or the reason for its absence as the summary prints it.
-struct FrameOutcome {
-  std::optional<StampedPose> pose;
-  std::string reason;
-};
-
-using PoseEstimator = std::function<FrameOutcome(const cv::Mat& gray, Timestamp stamp)>;
-
-FrameOutcome FromFiducial(const fiducial::FiducialPose& fiducial_pose, Timestamp stamp) {
-  if (!fiducial_pose.ok()) return {std::nullopt, fiducial::ToString(fiducial_pose.status)};
-  StampedPose pose = ToStampedPose(stamp, fiducial_pose.T_wc);
-  // Same layout as StampedPose::covariance: [left rotation error in w; position error in w].
-  pose.covariance = fiducial_pose.covariance;
-  return {pose, {}};
-}
-
-FrameOutcome FromVo(const vo::VoFrameResult& result) {
-  if (result.HasPose()) {
-    StampedPose pose = ToStampedPose(result.stamp, *result.T_wc);
-    pose.segment = static_cast<std::uint32_t>(result.segment_id);
-    return {pose, {}};
-  }
-  const char* category = result.status == vo::VoFrameStatus::kLost       ? "lost_tracking"
-                         : result.status == vo::VoFrameStatus::kRejected ? "rejected"
-                                                                         : "initialising";
-  return {std::nullopt, std::string(category) + ": " + vo::ToString(result.reason)};
 }
 
 /// The source named on the command line (--images or --video), not yet opened.
@@ -251,32 +194,22 @@ int RunCameraPoses(const Arguments& args) {
     return kExitFailure;
   }
 
-  // The estimator of the mode; each keeps its own state for the whole recording.
-  PoseEstimator estimate;
-  std::unique_ptr<vo::VisualOdometry> odometry;
+  // The estimator of the mode keeps its own state for the whole recording.
+  sources::FramePoseOptions pose_options;
   if (chessboard) {
-    auto tracker = std::make_shared<fiducial::ChessboardTracker>(
-        fiducial::ChessboardPoseEstimator(*camera, *board_options));
-    estimate = [tracker](const cv::Mat& gray, Timestamp stamp) {
-      return FromFiducial(tracker->Track(gray), stamp);
-    };
+    pose_options.mode = sources::FramePoseMode::kChessboard;
+    pose_options.chessboard = *board_options;
   } else if (apriltag) {
-    fiducial::AprilTagOptions options;
-    options.family = *tag_family;
-    options.layout = fiducial::AprilTagLayout::SingleTag(static_cast<int>(*tag_id), *tag_size_m);
-    Result<fiducial::AprilTagPoseEstimator> created =
-        fiducial::AprilTagPoseEstimator::Create(*camera, options);
-    if (!created.ok()) return UsageFailure(Usage(created.error().message));
-    auto detector = std::make_shared<fiducial::AprilTagPoseEstimator>(std::move(*created));
-    estimate = [detector](const cv::Mat& gray, Timestamp stamp) {
-      return FromFiducial(detector->Estimate(gray), stamp);
-    };
-  } else {
-    odometry = std::make_unique<vo::VisualOdometry>(*camera, vo::VoOptions{});
-    estimate = [vo = odometry.get()](const cv::Mat& gray, Timestamp stamp) {
-      return FromVo(vo->ProcessFrame(gray, stamp));
-    };
+    pose_options.mode = sources::FramePoseMode::kAprilTag;
+    pose_options.apriltag.family = *tag_family;
+    pose_options.apriltag.layout =
+        fiducial::AprilTagLayout::SingleTag(static_cast<int>(*tag_id), *tag_size_m);
   }
+  Result<std::unique_ptr<sources::FramePoseEstimator>> created =
+      sources::FramePoseEstimator::Create(*camera, pose_options);
+  if (!created.ok()) return UsageFailure(Usage(created.error().message));
+  const std::unique_ptr<sources::FramePoseEstimator> estimator = std::move(*created);
+  const vo::VisualOdometry* odometry = estimator->odometry();
 
   const std::unique_ptr<camera_capture::FrameGrabber> grabber =
       MakeGrabber(command_line, video_start);
@@ -327,7 +260,7 @@ int RunCameraPoses(const Arguments& args) {
         break;
     }
     ++frames;
-    const std::optional<cv::Mat> gray = ToGray(grabbed.image);
+    const std::optional<cv::Mat> gray = sources::ToGray(grabbed.image);
     if (!gray) {
       leave_out("corrupt_frame", "frame at " + io::FormatDecimalSeconds(grabbed.stamp) +
                                      " s is not an 8-bit image with 1, 3 or 4 channels");
@@ -351,7 +284,7 @@ int RunCameraPoses(const Arguments& args) {
           gray->cols, gray->rows, camera->width_px, camera->height_px);
       size_mismatch_shown = true;
     }
-    FrameOutcome outcome = estimate(*gray, grabbed.stamp);
+    sources::FrameOutcome outcome = estimator->Process(*gray, grabbed.stamp);
     if (outcome.pose) {
       poses.push_back(*outcome.pose);
     } else {

@@ -5,43 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "radcal/platform/lower_envelope.hpp"
+
 namespace radcal::ti_mmwave {
 namespace {
 
 constexpr double kWrapCycles = 4294967296.0;
-
-struct Line {
-  double intercept_ns;
-  double slope_ns_per_cycle;
-};
-
-/// The line below all points (x increasing) that is closest to them in the sum of vertical
-/// distances: the edge of the lower convex hull above the mean of x (the linear program
-/// max a + b * mean(x) subject to a + b * x_i <= y_i has its optimum there). Late stamps lie above
-/// the hull and have no influence; empty when x has no spread.
-std::optional<Line> LowerEnvelopeLine(const std::vector<double>& x, const std::vector<double>& y) {
-  std::vector<std::size_t> hull;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    while (hull.size() >= 2) {
-      const std::size_t a = hull[hull.size() - 2], b = hull.back();
-      // Drop b when it lies on or above the segment a-i (not a lower-hull vertex).
-      const double cross = (x[b] - x[a]) * (y[i] - y[a]) - (y[b] - y[a]) * (x[i] - x[a]);
-      if (cross > 0) break;
-      hull.pop_back();
-    }
-    hull.push_back(i);
-  }
-  if (hull.size() < 2) return std::nullopt;
-  double mean_x = 0;
-  for (const double value : x) mean_x += value;
-  mean_x /= static_cast<double>(x.size());
-  std::size_t edge = 0;
-  while (edge + 2 < hull.size() && x[hull[edge + 1]] < mean_x) ++edge;
-  const std::size_t a = hull[edge], b = hull[edge + 1];
-  if (!(x[b] > x[a])) return std::nullopt;
-  const double slope = (y[b] - y[a]) / (x[b] - x[a]);
-  return Line{y[a] - slope * x[a], slope};
-}
 
 }  // namespace
 
@@ -97,10 +66,11 @@ Timestamp CpuCycleClock::Refine(std::uint32_t time_cpu_cycles, Timestamp host_ar
     x[i] = static_cast<double>(window_[i].cycles - newest.cycles);
     y[i] = static_cast<double>((window_[i].host - newest.host).count());
   }
-  const std::optional<Line> line = LowerEnvelopeLine(x, y);
-  if (!line || !(line->slope_ns_per_cycle > 0)) return host_arrival;
-  cycles_per_second_ = 1e9 / line->slope_ns_per_cycle;
-  return newest.host + Duration(std::llround(line->intercept_ns));
+  // Host time against cycles: the slope is ns per cycle, the intercept the newest frame's stamp.
+  const std::optional<platform::EnvelopeLine> line = platform::LowerEnvelopeLine(x, y);
+  if (!line || !(line->slope > 0)) return host_arrival;
+  cycles_per_second_ = 1e9 / line->slope;
+  return newest.host + Duration(std::llround(line->intercept));
 }
 
 }  // namespace radcal::ti_mmwave
