@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "radcal/core/result.hpp"
+
 namespace radcal::camera {
 namespace {
 
@@ -123,43 +125,40 @@ const char* ToString(DistortionModel model) {
 }
 
 bool CameraModel::IsValid(std::string* error) const {
-  auto fail = [error](std::string message) {
-    if (error != nullptr) *error = std::move(message);
-    return false;
-  };
   if (width_px <= 0 || height_px <= 0) {
-    return fail("image size must be positive, got " + std::to_string(width_px) + " x " +
-                std::to_string(height_px) + " px");
+    return Fail(error, "image size must be positive, got " + std::to_string(width_px) + " x " +
+                           std::to_string(height_px) + " px");
   }
   if (!(std::isfinite(fx_px) && fx_px > 0.0 && std::isfinite(fy_px) && fy_px > 0.0)) {
-    return fail("focal lengths must be positive and finite, got fx " + std::to_string(fx_px) +
-                ", fy " + std::to_string(fy_px) + " px");
+    return Fail(error, "focal lengths must be positive and finite, got fx " +
+                           std::to_string(fx_px) + ", fy " + std::to_string(fy_px) + " px");
   }
   if (!(std::isfinite(cx_px) && std::isfinite(cy_px))) {
-    return fail("principal point must be finite");
+    return Fail(error, "principal point must be finite");
   }
   const std::size_t count = distortion_coefficients.size();
   switch (distortion) {
     case DistortionModel::kNone:
       if (count != 0) {
-        return fail("distortion model none takes no coefficients, got " + std::to_string(count));
+        return Fail(error,
+                    "distortion model none takes no coefficients, got " + std::to_string(count));
       }
       break;
     case DistortionModel::kRadialTangential:
       if (count != 4 && count != 5) {
-        return fail("radtan distortion takes 4 or 5 coefficients (k1 k2 p1 p2 [k3]), got " +
-                    std::to_string(count));
+        return Fail(error, "radtan distortion takes 4 or 5 coefficients (k1 k2 p1 p2 [k3]), got " +
+                               std::to_string(count));
       }
       break;
     case DistortionModel::kEquidistant:
       if (count != 4) {
-        return fail("equidistant distortion takes 4 coefficients (k1 k2 k3 k4), got " +
-                    std::to_string(count));
+        return Fail(error, "equidistant distortion takes 4 coefficients (k1 k2 k3 k4), got " +
+                               std::to_string(count));
       }
       break;
   }
   for (double c : distortion_coefficients) {
-    if (!std::isfinite(c)) return fail("distortion coefficients must be finite");
+    if (!std::isfinite(c)) return Fail(error, "distortion coefficients must be finite");
   }
   return true;
 }
