@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "radcal/core/pose_interpolation.hpp"
 #include "radcal/core/result.hpp"
 #include "radcal/geometry/so3.hpp"
 
@@ -173,9 +174,10 @@ void OnlinePoseSpline::InitialiseKnotsFromPoses() {
           recent_.begin(), recent_.end(), peak,
           [](Timestamp time, const RecentPose& pose) { return time < pose.stamp; });
       const auto before = after - 1;
-      const double s = ToSeconds(peak - before->stamp) / ToSeconds(after->stamp - before->stamp);
-      q = before->q_wc.slerp(s, after->q_wc).normalized();
-      p = (1.0 - s) * before->p_wc + s * after->p_wc;
+      const InterpolatedPose between = InterpolatePose(
+          before->stamp, before->q_wc, before->p_wc, after->stamp, after->q_wc, after->p_wc, peak);
+      q = between.q_world_body;
+      p = between.p_world_body;
     }
     rotation_.SetKnot(i, q.toRotationMatrix());
     position_.SetKnot(i, p);

@@ -18,14 +18,21 @@ struct InterpolatedPose {
   Eigen::Vector3d p_world_body;
 };
 
-/// The pose at `t`, for a.stamp <= t <= b.stamp (asserted by neither: t outside extrapolates);
+/// The pose at `t`, for t_a <= t <= t_b (asserted by neither: t outside extrapolates);
 /// `a` itself when both have the same stamp. The quaternions need not be unit (they are
 /// normalised first) but must not be zero.
+inline InterpolatedPose InterpolatePose(Timestamp t_a, const Eigen::Quaterniond& q_a,
+                                        const Eigen::Vector3d& p_a, Timestamp t_b,
+                                        const Eigen::Quaterniond& q_b, const Eigen::Vector3d& p_b,
+                                        Timestamp t) {
+  const double span_s = ToSeconds(t_b - t_a);
+  const double s = span_s > 0.0 ? ToSeconds(t - t_a) / span_s : 0.0;
+  return {q_a.normalized().slerp(s, q_b.normalized()).normalized(), (1.0 - s) * p_a + s * p_b};
+}
+
 inline InterpolatedPose InterpolatePose(const StampedPose& a, const StampedPose& b, Timestamp t) {
-  const double span_s = ToSeconds(b.stamp - a.stamp);
-  const double s = span_s > 0.0 ? ToSeconds(t - a.stamp) / span_s : 0.0;
-  return {a.q_world_body.normalized().slerp(s, b.q_world_body.normalized()).normalized(),
-          (1.0 - s) * a.p_world_body + s * b.p_world_body};
+  return InterpolatePose(a.stamp, a.q_world_body, a.p_world_body, b.stamp, b.q_world_body,
+                         b.p_world_body, t);
 }
 
 }  // namespace radcal
