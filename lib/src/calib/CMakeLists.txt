@@ -12,6 +12,12 @@ target_link_libraries(radcal_calib
 # The batch problem from an initial guess: residuals, solve, identifiability, covariance.
 target_sources(radcal_calib PRIVATE batch_calibration_options.cpp)
 target_sources(radcal_calib PRIVATE batch_calibrator.cpp)
+# Its stages (batch_problem.hpp); each residual kind's template instantiations in a file of its own.
+target_sources(radcal_calib PRIVATE batch_problem.cpp)
+target_sources(radcal_calib PRIVATE batch_camera_residuals.cpp)
+target_sources(radcal_calib PRIVATE batch_radar_residuals.cpp)
+target_sources(radcal_calib PRIVATE batch_doppler_residual.cpp)
+target_sources(radcal_calib PRIVATE batch_statistics.cpp)
 target_sources(radcal_calib PRIVATE calibration_result.cpp)
 target_sources(radcal_calib PRIVATE identifiability.cpp)
 target_link_libraries(radcal_calib PUBLIC radcal_radar)

@@ -2,7 +2,7 @@
 //
 // A user or a test hands over a file; the replay finds its format (or is told it), runs the same
 // decoder the live driver runs, and delivers frames in file order through a callback. Every format
-// but rosbag is read as a stream (a bag's radar scans are collected first), so hours of recording
+// is read as a stream (a bag one chunk at a time, in receive-time order), so hours of recording
 // never sit in memory. The formats:
 //   csv        radar detection CSV (lib/include/radcal/io/radar_csv.hpp)
 //   ti-uart    raw UART bytes of a TI mmWave device, out-of-box demo framing (SDK 1.x-3.x) or the
@@ -70,9 +70,9 @@ struct RadarLogOptions {
   bool refine_host_stamps = true;
   /// candump: the CAN IDs of the TI scheme and the sensor offset.
   can::TiCanOptions ti_can;
-  /// When set, the replay checks it between frames (csv, candump) or reads (ti-uart) and ends
-  /// early, with the summary of what it delivered, once it is true: a daemon's shutdown does not
-  /// wait for the rest of an hour of log.
+  /// When set, the replay checks it between frames (csv, candump, rosbag) or reads (ti-uart) and
+  /// ends early, with the summary of what it delivered, once it is true: a daemon's shutdown does
+  /// not wait for the rest of an hour of log.
   const std::atomic<bool>* stop_requested = nullptr;
 
   bool IsValid(std::string* error) const;
