@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "radcal/calib/residual_extrinsic_prior.hpp"
+#include "radcal/core/median.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
@@ -33,13 +34,6 @@ double SigmaFromFit(double rms, std::size_t poses, std::size_t knots, double flo
   const double params = 3.0 * static_cast<double>(knots);
   if (rows <= params) return floor;
   return std::max(floor, rms / std::sqrt(3.0 * (1.0 - params / rows)));
-}
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  return *mid;
 }
 
 ceres::Problem::Options ProblemOptions() {
