@@ -28,11 +28,13 @@ target_sources(radcald_runtime PRIVATE src/daemon.cpp)
 target_sources(radcald_runtime PRIVATE src/logging.cpp)
 target_sources(radcald_runtime PRIVATE src/systemd_notifier.cpp)
 target_sources(radcald_runtime PRIVATE src/source_factory.cpp)
+target_sources(radcald_runtime PRIVATE src/control_server.cpp)
+target_sources(radcald_runtime PRIVATE src/control_handler.cpp)
 target_include_directories(radcald_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(radcald_runtime
   PUBLIC radcald_config radcal_online radcal_state radcal_calib radcal_calib_json radcal_sources
-         radcal_platform radcal_replay Threads::Threads
-  PRIVATE spdlog::spdlog PkgConfig::SYSTEMD radcal_compile_options)
+         radcal_platform radcal_replay Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE spdlog::spdlog radcal_io PkgConfig::SYSTEMD radcal_compile_options)
 # The live sources and their drivers, opened by the source factory.
 target_link_libraries(radcald_runtime PRIVATE radcal_can radcal_lcm_pose radcal_camera_capture radcal_camera)
 

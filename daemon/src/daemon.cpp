@@ -6,6 +6,8 @@
 #include <utility>
 
 #include "radcal/daemon/config_loader.hpp"
+#include "radcal/daemon/control_handler.hpp"
+#include "radcal/daemon/control_server.hpp"
 #include "radcal/daemon/runtime_options.hpp"
 #include "radcal/daemon/state_mapping.hpp"
 #include "radcal/daemon/systemd_notifier.hpp"
@@ -21,6 +23,10 @@ struct Daemon::Parts {
   std::unique_ptr<CalibrationWorker> worker;
   platform::SteadyClock clock;
   std::unique_ptr<Estimator> estimator;
+  // Set by Run, read by Stop on another thread: under control_mutex.
+  std::mutex control_mutex;
+  std::unique_ptr<ControlHandler> control_handler;
+  std::unique_ptr<ControlServer> control_server;
   SystemdNotifier notifier;
   mutable std::mutex counters_mutex;
   DaemonCounters counters;
@@ -84,6 +90,7 @@ Result<std::unique_ptr<Daemon>> Daemon::Create(DaemonConfig config,
   std::unique_ptr<Daemon> daemon(new Daemon(std::move(config)));
   daemon->replay_ = replay.has_value();
   if (replay) daemon->replay_speed_ = replay->speed;
+  daemon->control_socket_ = !replay || replay->control_socket;
   Parts& parts = *daemon->parts_;
 
   Result<state::StateStore> store = state::StateStore::Open(daemon->config_.daemon.state_dir);
@@ -120,7 +127,38 @@ const std::filesystem::path& Daemon::state_dir() const {
 
 void Daemon::Stop() {
   if (!stop_requested_.exchange(true) && parts_) parts_->notifier.Stopping();
-  if (parts_ && parts_->estimator) parts_->estimator->Stop();
+  if (!parts_) return;
+  StopControl();
+  if (parts_->estimator) parts_->estimator->Stop();
+}
+
+Status Daemon::StartControl() {
+  Parts& parts = *parts_;
+  std::vector<RadarChannel*> channels;
+  for (const auto& channel : parts.channels) channels.push_back(channel.get());
+  auto handler = std::make_unique<ControlHandler>(parts.estimator.get(), std::move(channels));
+  ControlServerOptions options;
+  options.socket_path = std::filesystem::path(config_.daemon.runtime_dir) / "control.sock";
+  Result<std::unique_ptr<ControlServer>> server = ControlServer::Start(
+      options,
+      [raw = handler.get()](const nlohmann::json& request) { return raw->Handle(request); });
+  if (!server.ok()) {
+    return Error{server.error().code, "control socket: " + server.error().message};
+  }
+  const std::lock_guard lock(parts.control_mutex);
+  parts.control_handler = std::move(handler);
+  parts.control_server = std::move(*server);
+  if (stop_requested_) {
+    parts.control_handler->Shutdown();
+    parts.control_server->Stop();
+  }
+  return Status::Ok();
+}
+
+void Daemon::StopControl() {
+  const std::lock_guard lock(parts_->control_mutex);
+  if (parts_->control_handler) parts_->control_handler->Shutdown();
+  if (parts_->control_server) parts_->control_server->Stop();
 }
 
 EstimatorStatus Daemon::CurrentStatus() const {
@@ -202,9 +240,18 @@ Status Daemon::Run() {
         parts.notifier.Status(StatusLine(status));
       });
   if (stop_requested_) parts.estimator->Stop();
+  if (control_socket_) {
+    if (Status started = StartControl(); !started.ok()) return started;
+  }
   // Ready once every source is open and the estimator is about to take its first measurement.
   parts.notifier.Ready();
   parts.estimator->Run();
+  StopControl();
+  {
+    const std::lock_guard lock(parts.control_mutex);
+    parts.control_server.reset();  // removes the socket
+    parts.control_handler.reset();
+  }
   for (auto& source : parts.radar_sources) source->Stop();
   parts.camera_source->Stop();
   return Status::Ok();

@@ -20,10 +20,13 @@ Estimator::Estimator(EstimatorOptions options, std::vector<RadarChannel*> channe
       clock_(clock),
       on_event_(std::move(on_event)),
       on_tick_(std::move(on_tick)),
+      last_radar_stamp_(channels_.size()),
       radar_pending_(channels_.size()),
       radar_ended_(channels_.size(), false) {
   assert(channels_.size() == radar_sources_.size() && !channels_.empty());
   assert(camera_source_ != nullptr && worker_ != nullptr && clock_ != nullptr);
+  // The radars and their resumed state are shown before the first tick.
+  PublishStatus(now_);
 }
 
 void Estimator::Stop() {
@@ -40,6 +43,11 @@ EstimatorStatus Estimator::CurrentStatus() const {
   return status_;
 }
 
+void Estimator::EmitCommandEvent(std::size_t radar, const online::SupervisorEvent& event) {
+  assert(radar < channels_.size());
+  on_event_(ChannelEvent{radar, channels_[radar]->name(), event, nullptr});
+}
+
 void Estimator::RunCommands() {
   std::deque<std::function<void()>> commands;
   {
@@ -47,15 +55,18 @@ void Estimator::RunCommands() {
     commands.swap(commands_);
   }
   for (auto& command : commands) command();
+  if (!commands.empty()) PublishStatus(now_);
 }
 
 void Estimator::FeedRadar(std::size_t radar, RadarFrame frame) {
   ++radar_frames_fed_;
+  last_radar_stamp_[radar] = frame.stamp;
   channels_[radar]->AddRadarFrame(std::move(frame));
 }
 
 void Estimator::FeedCamera(const StampedPose& pose) {
   ++camera_poses_fed_;
+  last_camera_stamp_ = pose.stamp;
   for (RadarChannel* channel : channels_) channel->AddCameraPose(pose);
 }
 
@@ -146,11 +157,17 @@ void Estimator::RunTick(Timestamp now) {
     if (worker_->Submit(std::move(*job))) in_flight_commit_at_ = now + options_.replay_commit_delay;
   }
   ++ticks_;
+  const EstimatorStatus status = PublishStatus(now);
+  if (on_tick_) on_tick_(status);
+}
+
+EstimatorStatus Estimator::PublishStatus(Timestamp now) {
   EstimatorStatus status;
   status.now = now;
   status.ticks = ticks_;
   status.camera = camera_source_->Health();
-  for (std::size_t radar = 0; radar < n; ++radar) {
+  status.last_camera_pose = last_camera_stamp_;
+  for (std::size_t radar = 0; radar < channels_.size(); ++radar) {
     const RadarChannel& channel = *channels_[radar];
     EstimatorStatus::Radar entry;
     entry.name = channel.name();
@@ -168,13 +185,12 @@ void Estimator::RunTick(Timestamp now) {
     entry.rejections = channel.supervisor().rejections();
     entry.source = radar_sources_[radar]->Health();
     entry.paused = channel.paused();
+    entry.last_radar_frame = last_radar_stamp_[radar];
     status.radars.push_back(std::move(entry));
   }
-  {
-    const std::lock_guard lock(status_mutex_);
-    status_ = status;
-  }
-  if (on_tick_) on_tick_(status);
+  const std::lock_guard lock(status_mutex_);
+  status_ = status;
+  return status;
 }
 
 void Estimator::AdvanceTo(Timestamp now) {

@@ -13,3 +13,15 @@ radcal_add_test(radcald_config_defaults_test SOURCES config_defaults_test.cpp
 radcal_add_test(radcald_source_factory_test SOURCES source_factory_test.cpp
                 LIBS radcald_runtime radcal_ti_mmwave opencv_imgcodecs)
 target_include_directories(radcald_source_factory_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# radcald's control socket: the server over real Unix sockets, and the protocol on a running
+# daemon driven through the real `radcal` tool.
+radcal_add_test(radcald_control_server_test SOURCES control_server_test.cpp
+                LIBS radcald_runtime radcal_control_client)
+target_include_directories(radcald_control_server_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+radcal_add_test(radcald_control_daemon_test SOURCES control_daemon_test.cpp
+                LIBS radcald_runtime radcal_control_client radcal_sim radcal_io radcal_state
+                     radcal_geometry)
+target_include_directories(radcald_control_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(radcald_control_daemon_test PRIVATE RADCAL_CLI_PATH="$<TARGET_FILE:radcal>")
+add_dependencies(radcald_control_daemon_test radcal)

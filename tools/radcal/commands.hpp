@@ -26,5 +26,12 @@ int RunRecordCan(const Arguments& args);
 int RunCalibrate(const Arguments& args);
 int RunCameraPoses(const Arguments& args);
 int RunTimeline(const Arguments& args);
+int RunStatus(const Arguments& args);
+int RunRecalibrate(const Arguments& args);
+int RunApprove(const Arguments& args);
+int RunReject(const Arguments& args);
+int RunRollback(const Arguments& args);
+int RunPause(const Arguments& args);
+int RunResume(const Arguments& args);
 
 }  // namespace radcal::cli

@@ -33,6 +33,18 @@ constexpr std::array kCommands = {
     CommandEntry{"record-can",
                  "record CAN / CAN-FD traffic of a SocketCAN interface as a candump log",
                  radcal::cli::RunRecordCan},
+    CommandEntry{"status", "print the state of a running radcald, per radar, in words",
+                 radcal::cli::RunStatus},
+    CommandEntry{"recalibrate", "ask radcald to solve the current window now",
+                 radcal::cli::RunRecalibrate},
+    CommandEntry{"approve", "adopt the calibration radcald holds for approval after a drift",
+                 radcal::cli::RunApprove},
+    CommandEntry{"reject", "discard the calibration radcald holds for approval",
+                 radcal::cli::RunReject},
+    CommandEntry{"rollback", "return radcald to the N-th previous active calibration",
+                 radcal::cli::RunRollback},
+    CommandEntry{"pause", "stop radcald's automatic recalibration", radcal::cli::RunPause},
+    CommandEntry{"resume", "resume radcald's automatic recalibration", radcal::cli::RunResume},
 };
 
 void PrintUsage(std::FILE* out) {

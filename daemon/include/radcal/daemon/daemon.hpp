@@ -5,6 +5,10 @@
 // runs the estimator on the calling thread until a signal (SIGTERM, SIGINT) or, in replay, the end
 // of the inputs. Every event of every radar is logged, appended to the radar's history and
 // followed by its active.json, in that order, before the next measurement is taken.
+//
+// The control socket (control_server.hpp, control_handler.hpp) listens at
+// <runtime_dir>/control.sock while the estimator runs; a replay opens it only when asked
+// (ReplayInputs::control_socket), so that replays never collide with a running service.
 #pragma once
 
 #include <atomic>
@@ -28,6 +32,8 @@ struct ReplayInputs {
   std::filesystem::path camera_poses;
   /// nullopt: as fast as possible (deterministic).
   std::optional<double> speed;
+  /// Serve the control socket in the configuration's runtime_dir during the replay.
+  bool control_socket = false;
 };
 
 struct DaemonCounters {
@@ -64,10 +70,15 @@ class Daemon {
  private:
   explicit Daemon(DaemonConfig config);
   void OnEvent(const ChannelEvent& event);
+  /// The control socket on the running estimator. Errors: the socket cannot be bound.
+  Status StartControl();
+  /// Ends every control request in progress and closes the socket (any thread).
+  void StopControl();
 
   struct Parts;
   DaemonConfig config_;
   bool replay_ = false;
+  bool control_socket_ = true;
   std::optional<double> replay_speed_;
   std::unique_ptr<Parts> parts_;
   std::atomic<bool> stop_requested_{false};

@@ -54,7 +54,8 @@ struct ChannelEvent {
   const CalibrationOutcome* outcome = nullptr;
 };
 
-/// What the estimator knows right now, for the status display (copied at every tick).
+/// What the estimator knows right now, for the status display (copied at every tick and after
+/// every batch of commands, so that a command's effect shows at once).
 struct EstimatorStatus {
   struct Radar {
     std::string name;
@@ -70,10 +71,14 @@ struct EstimatorStatus {
     std::array<std::size_t, online::kRejectionReasonCount> rejections{};
     sources::SourceHealth source;
     bool paused = false;
+    /// Stamp of the newest radar frame fed to the channel (daemon time); nullopt before one.
+    std::optional<Timestamp> last_radar_frame;
   };
   Timestamp now;
   std::vector<Radar> radars;
   sources::SourceHealth camera;
+  /// Stamp of the newest camera pose fed (daemon time); nullopt before one.
+  std::optional<Timestamp> last_camera_pose;
   /// Ticks run so far: the estimator loop's progress (the watchdog feeds on it).
   std::uint64_t ticks = 0;
   bool ended = false;
@@ -99,6 +104,12 @@ class Estimator {
   /// Runs `command` on the estimator thread, between two measurements (any thread).
   void Post(std::function<void()> command);
 
+  /// For commands run by Post only (on the estimator thread): the daemon's time now, and the
+  /// sink for the events a command produces (approve, rollback), which takes them exactly as it
+  /// takes the events of a solve.
+  Timestamp data_time() const { return now_; }
+  void EmitCommandEvent(std::size_t radar, const online::SupervisorEvent& event);
+
   EstimatorStatus CurrentStatus() const;
 
   /// Measurements handed to the channels so far.
@@ -115,6 +126,8 @@ class Estimator {
   void ApplyOutcome(const CalibrationOutcome& outcome, Timestamp now);
   void ApplyDueOutcomes(Timestamp now);
   void RunTick(Timestamp now);
+  /// Copies what the status display shows into status_.
+  EstimatorStatus PublishStatus(Timestamp now);
   void RunCommands();
   void PaceTo(Timestamp data_time);
   void RunReplay();
@@ -145,6 +158,8 @@ class Estimator {
   std::optional<std::pair<Timestamp, Timestamp>> pace_origin_;  // (wall, data)
   std::uint64_t camera_poses_fed_ = 0;
   std::uint64_t radar_frames_fed_ = 0;
+  std::vector<std::optional<Timestamp>> last_radar_stamp_;
+  std::optional<Timestamp> last_camera_stamp_;
   std::vector<std::optional<RadarFrame>> radar_pending_;
   std::vector<bool> radar_ended_;
   std::optional<StampedPose> camera_pending_;
