@@ -43,9 +43,6 @@ bool BatchCalibrationOptions::IsValid(std::string* error) const {
   if (!PositiveFinite(ego_velocity_huber_sigmas)) {
     return Fail(error, "ego_velocity_huber_sigmas must be finite and > 0");
   }
-  if (!NonNegativeFinite(doppler_sigma_mps)) {
-    return Fail(error, "doppler_sigma_mps must be finite and >= 0 (0: estimated)");
-  }
   if (!PositiveFinite(doppler_cauchy_sigmas)) {
     return Fail(error, "doppler_cauchy_sigmas must be finite and > 0");
   }

@@ -10,12 +10,12 @@ namespace radcal::calib::batch {
 
 ceres::CostFunction* CreateDopplerCost(const RadarFrame& frame,
                                        const radar::EgoVelocityResult& estimate,
-                                       double doppler_sigma_mps,
                                        const BatchCalibrationOptions& options,
                                        const spline::CeresSplineHelper<4>& span,
                                        std::size_t* used) {
   DopplerResidual model;
-  model.sigma_mps = doppler_sigma_mps;
+  // The Doppler noise that gated the frame's inliers, the one the pipeline measures.
+  model.sigma_mps = options.ego_velocity.doppler_sigma_mps;
   model.cauchy_sigmas = options.doppler_cauchy_sigmas;
   for (std::size_t i = 0; i < frame.points.size(); ++i) {
     const RadarPoint& p = frame.points[i];

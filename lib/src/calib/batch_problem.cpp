@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "radcal/calib/residual_extrinsic_prior.hpp"
-#include "radcal/core/median.hpp"
 #include "radcal/geometry/quaternion.hpp"
 #include "radcal/radar/ego_velocity_estimator.hpp"
 
@@ -109,16 +108,9 @@ RadarEstimates EstimateRadarVelocities(const std::vector<RadarFrame>& radar_fram
   radar::EgoVelocityEstimator estimator(options.ego_velocity);
   RadarEstimates estimates;
   estimates.frames.resize(radar_frames.size());
-  std::vector<double> frame_sigmas;
   for (std::size_t k = 0; k < radar_frames.size(); ++k) {
     estimator.Estimate(radar_frames[k], &estimates.frames[k]);
-    if (estimates.frames[k].status == radar::EgoVelocityStatus::kOk) {
-      frame_sigmas.push_back(estimates.frames[k].residual_sigma_mps);
-    }
   }
-  estimates.doppler_sigma_mps = options.doppler_sigma_mps > 0.0
-                                    ? options.doppler_sigma_mps
-                                    : std::max(Median(frame_sigmas), 1e-3);
   return estimates;
 }
 

@@ -59,11 +59,9 @@ struct SegmentProblem {
   std::size_t radar_frames = 0;
 };
 
-/// Every radar frame's ego-velocity fit, in the order of the frames, and the Doppler noise the
-/// Doppler residual whitens with.
+/// Every radar frame's ego-velocity fit, in the order of the frames.
 struct RadarEstimates {
   std::vector<radar::EgoVelocityResult> frames;
-  double doppler_sigma_mps = 0.0;
 };
 
 /// A radar residual block, kept for the statistics at the solution.
@@ -176,11 +174,10 @@ void AddRadarResiduals(const std::vector<RadarFrame>& radar_frames,
 
 // --- batch_doppler_residual.cpp ------------------------------------------------------------
 
-/// The Doppler residual of one frame over `span`, or null when fewer than 4 of its detections
-/// are usable; *used: the detections it holds.
+/// The Doppler residual of one frame over `span`, whitened by the ego-velocity options' Doppler
+/// sigma, or null when fewer than 4 of its detections are usable; *used: the detections it holds.
 ceres::CostFunction* CreateDopplerCost(const RadarFrame& frame,
                                        const radar::EgoVelocityResult& estimate,
-                                       double doppler_sigma_mps,
                                        const BatchCalibrationOptions& options,
                                        const spline::CeresSplineHelper<4>& span, std::size_t* used);
 

@@ -74,7 +74,7 @@ void AddRadarResiduals(const std::vector<RadarFrame>& radar_frames,
       loss = &batch->ego_velocity_loss;
       used = estimate.inlier_count;
     } else {
-      cost = CreateDopplerCost(frame, estimate, estimates.doppler_sigma_mps, options, span, &used);
+      cost = CreateDopplerCost(frame, estimate, options, span, &used);
     }
     if (cost == nullptr) {
       Reject(frame, counts);

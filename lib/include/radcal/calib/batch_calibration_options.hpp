@@ -12,8 +12,9 @@
 //   prior          the optional Gaussian extrinsic prior of thesis eq. 5.59;
 //   solver         iterations and threads;
 //   gates          the identifiability threshold (identifiability.hpp).
-// Noise values of 0 mean "estimate from the data": the camera's from the residuals of a pre-fit of
-// the spline, the Doppler's from the per-frame ego-velocity fits.
+// Camera noise values of 0 mean "estimate from the data", from the residuals of a pre-fit of the
+// spline. The radar's noise is ego_velocity's, which the pipeline measures
+// (calibration_pipeline.hpp).
 #pragma once
 
 #include <atomic>
@@ -74,12 +75,12 @@ struct BatchCalibrationOptions {
 
   RadarResidualKind radar_residual = RadarResidualKind::kDoppler;
   /// Per-frame ego-velocity estimation (used by both residuals: the ego-velocity residual uses
-  /// its estimate, the Doppler residual its inliers when doppler_use_inliers_only).
+  /// its estimate, the Doppler residual its inliers when doppler_use_inliers_only). Its noise is
+  /// the radar's: ego_velocity.doppler_sigma_mps also whitens the Doppler residual, and its angle
+  /// sigmas are what that residual is corrected for.
   radar::EgoVelocityOptions ego_velocity;
   /// Huber threshold of the ego-velocity residual, in whitened units.
   double ego_velocity_huber_sigmas = 3.0;
-  /// Doppler noise [m/s]; 0: the median residual sigma of the frames' ego-velocity fits.
-  double doppler_sigma_mps = 0.0;
   /// Cauchy scale of the Doppler residual, in sigmas.
   double doppler_cauchy_sigmas = 2.0;
   /// Use only the inliers of each frame's ego-velocity fit (else every gated detection, and the
