@@ -9,9 +9,9 @@
 #include "radcal/daemon/control_handler.hpp"
 #include "radcal/daemon/control_server.hpp"
 #include "radcal/daemon/runtime_options.hpp"
+#include "radcal/daemon/source_factory.hpp"
 #include "radcal/daemon/state_mapping.hpp"
 #include "radcal/daemon/systemd_notifier.hpp"
-#include "radcal/sources/recorded_sources.hpp"
 
 namespace radcal::daemon {
 
@@ -64,6 +64,24 @@ Daemon::~Daemon() {
   }
 }
 
+Status Daemon::Check(const DaemonConfig& config) {
+  ValidationOptions validation;
+  validation.require_recorded_inputs = true;
+  if (std::vector<ConfigError> errors = ValidateDaemonConfig(config, validation); !errors.empty()) {
+    return ConfigErrors(errors);
+  }
+  // Recordings carry their own time base and live sources the host's: the two cannot meet in
+  // one window.
+  if (RecordedInputsOf(config) == RecordedInputs::kMixed) {
+    return Error{ErrorCode::kInvalidArgument,
+                 "invalid configuration: recorded and live sources are mixed (camera.source is " +
+                     std::string(ToString(config.camera.source)) +
+                     "): a recording's stamps are its own time base, a live source's the host "
+                     "clock's; record every input or none"};
+  }
+  return Status::Ok();
+}
+
 Result<std::unique_ptr<Daemon>> Daemon::Create(DaemonConfig config,
                                                std::optional<ReplayInputs> replay) {
   if (replay) {
@@ -79,17 +97,26 @@ Result<std::unique_ptr<Daemon>> Daemon::Create(DaemonConfig config,
       radar.replay.file = replay->radar_files[i].string();
       if (replay->radar_format) radar.replay.format = *replay->radar_format;
     }
-    config.camera.source = CameraSource::kTum;
-    config.camera.tum.file = replay->camera_poses.string();
+    if (!replay->camera_poses.empty()) {
+      config.camera.source = CameraSource::kTum;
+      config.camera.tum.file = replay->camera_poses.string();
+    } else {
+      config.camera.source = CameraSource::kEuroc;
+      config.camera.euroc.folder = replay->camera_images.string();
+      config.camera.intrinsics = replay->camera_intrinsics.string();
+    }
   }
-  ValidationOptions validation;
-  validation.require_recorded_inputs = true;
-  if (std::vector<ConfigError> errors = ValidateDaemonConfig(config, validation); !errors.empty()) {
-    return ConfigErrors(errors);
-  }
+  if (Status checked = Check(config); !checked.ok()) return checked.error();
+  // A configuration of recordings alone is a replay at its radars' pace.
+  const RecordedInputs recorded = RecordedInputsOf(config);
   std::unique_ptr<Daemon> daemon(new Daemon(std::move(config)));
-  daemon->replay_ = replay.has_value();
-  if (replay) daemon->replay_speed_ = replay->speed;
+  daemon->replay_ = recorded == RecordedInputs::kAll;
+  if (replay) {
+    daemon->replay_speed_ = replay->speed;
+  } else if (daemon->replay_) {
+    const ReplayInput& pace = daemon->config_.radars.front().replay;
+    if (pace.pace == ReplayPace::kRecorded) daemon->replay_speed_ = pace.speed;
+  }
   daemon->control_socket_ = !replay || replay->control_socket;
   Parts& parts = *daemon->parts_;
 
@@ -125,8 +152,14 @@ const std::filesystem::path& Daemon::state_dir() const {
   return parts_->store->directory();
 }
 
-void Daemon::Stop() {
-  if (!stop_requested_.exchange(true) && parts_) parts_->notifier.Stopping();
+void Daemon::Stop(StopReason reason) {
+  if (!stop_requested_.exchange(true) && parts_) {
+    if (reason == StopReason::kReload) {
+      parts_->notifier.Reloading();
+    } else {
+      parts_->notifier.Stopping();
+    }
+  }
   if (!parts_) return;
   StopControl();
   if (parts_->estimator) parts_->estimator->Stop();
@@ -199,24 +232,12 @@ void Daemon::OnEvent(const ChannelEvent& event) {
 Status Daemon::Run() {
   Parts& parts = *parts_;
   for (const RadarConfig& radar : config_.radars) {
-    if (radar.source != RadarSource::kReplay) {
-      return Error{ErrorCode::kUnsupported,
-                   "radar " + radar.name + ": live " + ToString(radar.source) +
-                       " sources are not wired into radcald yet; replay a recording"};
-    }
-    Result<std::unique_ptr<sources::RadarSource>> source = sources::OpenRadarLogSource(
-        radar.replay.file, RadarLogOptionsOf(radar), config_.queues.radar_frames);
+    Result<std::unique_ptr<sources::RadarSource>> source = OpenRadarSource(config_, radar);
     if (!source.ok()) return source.error();
     spdlog::info("{}: {}", radar.name, (*source)->Health().description);
     parts.radar_sources.push_back(std::move(*source));
   }
-  if (config_.camera.source != CameraSource::kTum) {
-    return Error{ErrorCode::kUnsupported, std::string("camera source ") +
-                                              ToString(config_.camera.source) +
-                                              " is not wired into radcald yet; use tum"};
-  }
-  Result<std::unique_ptr<sources::CameraPoseSource>> camera =
-      sources::OpenTumPoseSource(config_.camera.tum.file, config_.queues.camera_poses);
+  Result<std::unique_ptr<sources::CameraPoseSource>> camera = OpenCameraPoseSource(config_);
   if (!camera.ok()) return camera.error();
   spdlog::info("camera: {}", (*camera)->Health().description);
   parts.camera_source = std::move(*camera);

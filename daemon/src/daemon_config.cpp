@@ -13,6 +13,19 @@ bool IsFrameSource(CameraSource source) {
          source == CameraSource::kV4l2 || source == CameraSource::kGStreamer;
 }
 
+RecordedInputs RecordedInputsOf(const DaemonConfig& config) {
+  const CameraSource camera = config.camera.source;
+  std::size_t recorded = camera == CameraSource::kTum || camera == CameraSource::kEuroc ||
+                                 camera == CameraSource::kVideoFile
+                             ? 1
+                             : 0;
+  for (const RadarConfig& radar : config.radars) {
+    if (radar.source == RadarSource::kReplay) ++recorded;
+  }
+  if (recorded == 0) return RecordedInputs::kNone;
+  return recorded == config.radars.size() + 1 ? RecordedInputs::kAll : RecordedInputs::kMixed;
+}
+
 bool DaemonConfig::IsValid(std::string* error) const {
   const std::vector<ConfigError> errors = ValidateDaemonConfig(*this);
   if (error != nullptr) *error = ToString(errors);

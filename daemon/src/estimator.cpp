@@ -254,7 +254,7 @@ void Estimator::RunLive() {
       FeedCamera(pose);
       any = true;
     }
-    AdvanceTo(platform::MonotonicNow());
+    AdvanceTo(clock_->Now());
     if (!any) {
       // Nothing queued: wait on the camera (the busiest source) for at most a poll interval.
       if (camera_source_->Next(options_.poll_interval, &pose) == sources::NextResult::kItem) {

@@ -11,7 +11,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <functional>
 #include <iostream>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +45,10 @@ radcal::cli::CommandLine MakeCommandLine() {
            "replay these radar recordings, one per configured radar, comma separated"},
           {"--replay-radar-format", "FMT", "auto, csv, ti-uart, ti-chunks, candump, rosbag"},
           {"--replay-camera-poses", "FILE", "replay the camera poses of this TUM file"},
+          {"--replay-images", "DIR",
+           "or replay the frames of this EuRoC folder (DIR/data.csv, DIR/data/) through the "
+           "configured camera.mode (VO by default)"},
+          {"--intrinsics", "FILE", "the camera intrinsics for --replay-images"},
           {"--speed", "max|FACTOR",
            "replay as fast as possible (max, deterministic) or FACTOR x the recorded pace "
            "(default max)"},
@@ -65,11 +71,14 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   return parts;
 }
 
-// SIGTERM and SIGINT end the service; they are taken by sigwait on a thread of their own (blocked
-// everywhere else), so that stopping runs ordinary code, not a signal handler.
+// SIGTERM and SIGINT end the service, SIGHUP asks for a reload; they are taken by sigwait on a
+// thread of their own (blocked everywhere else), so that stopping runs ordinary code, not a signal
+// handler.
 class SignalThread {
  public:
-  explicit SignalThread(radcal::daemon::Daemon* daemon) : daemon_(daemon) {
+  /// `on_hangup` decides on a reload: it returns true when the daemon is to stop for one.
+  SignalThread(radcal::daemon::Daemon* daemon, std::function<bool()> on_hangup)
+      : daemon_(daemon), on_hangup_(std::move(on_hangup)) {
     thread_ = std::thread([this] { Run(); });
   }
   ~SignalThread() {
@@ -103,12 +112,13 @@ class SignalThread {
         spdlog::info("{}: stopping", signal == SIGTERM ? "SIGTERM" : "SIGINT");
         daemon_->Stop();
       } else if (signal == SIGHUP) {
-        spdlog::warn("SIGHUP: reloading the configuration is not supported yet; restart instead");
+        if (on_hangup_()) daemon_->Stop(radcal::daemon::Daemon::StopReason::kReload);
       }
     }
   }
 
   radcal::daemon::Daemon* daemon_;
+  std::function<bool()> on_hangup_;
   std::atomic<bool> done_{false};
   std::thread thread_;
 };
@@ -145,18 +155,32 @@ int main(int argc, char** argv) {
   }
 
   std::optional<radcal::daemon::ReplayInputs> replay;
-  const bool replaying =
-      command_line.Has("--replay-radar") || command_line.Has("--replay-camera-poses");
+  const bool replaying = command_line.Has("--replay-radar") ||
+                         command_line.Has("--replay-camera-poses") ||
+                         command_line.Has("--replay-images");
   if (replaying) {
-    if (!command_line.Has("--replay-radar") || !command_line.Has("--replay-camera-poses")) {
-      std::fprintf(stderr, "radcald: a replay needs --replay-radar and --replay-camera-poses\n");
+    const bool poses = command_line.Has("--replay-camera-poses");
+    const bool images = command_line.Has("--replay-images");
+    if (!command_line.Has("--replay-radar") || poses == images) {
+      std::fprintf(stderr,
+                   "radcald: a replay needs --replay-radar and one of --replay-camera-poses and "
+                   "--replay-images\n");
+      return kExitUsage;
+    }
+    if (images != command_line.Has("--intrinsics")) {
+      std::fprintf(stderr, "radcald: --replay-images and --intrinsics go together\n");
       return kExitUsage;
     }
     radcal::daemon::ReplayInputs inputs;
     for (const std::string& file : SplitCommas(*command_line.Value("--replay-radar"))) {
       inputs.radar_files.emplace_back(file);
     }
-    inputs.camera_poses = *command_line.Value("--replay-camera-poses");
+    if (poses) {
+      inputs.camera_poses = *command_line.Value("--replay-camera-poses");
+    } else {
+      inputs.camera_images = *command_line.Value("--replay-images");
+      inputs.camera_intrinsics = *command_line.Value("--intrinsics");
+    }
     if (std::optional<std::string> format = command_line.Value("--replay-radar-format")) {
       std::optional<radcal::daemon::ReplayFormat> parsed =
           radcal::daemon::ReplayFormatFromName(*format);
@@ -182,20 +206,82 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
 
+  const std::optional<std::string> config_file = command_line.Value("--config");
+  const std::optional<std::string> state_dir = command_line.Value("--state-dir");
+  // SIGHUP: the configuration file is read again and checked whole; an invalid one is refused
+  // (every problem logged) and the running service goes on untouched. A valid, changed one
+  // replaces the running daemon: it stops, keeping its state directory, and a daemon of the new
+  // configuration resumes from that state (the sliding window starts empty).
+  std::mutex reload_mutex;
+  std::optional<DaemonConfig> reloaded;
   radcal::Result<std::unique_ptr<radcal::daemon::Daemon>> daemon =
-      radcal::daemon::Daemon::Create(std::move(config), std::move(replay));
+      radcal::daemon::Daemon::Create(config, replay);
   if (!daemon.ok()) {
     std::fprintf(stderr, "radcald: %s\n", daemon.error().message.c_str());
     return kExitFailure;
   }
-  radcal::Status ran;
-  {
-    SignalThread signals(daemon->get());
-    ran = (*daemon)->Run();
-  }
-  if (!ran.ok()) {
-    std::fprintf(stderr, "radcald: %s\n", ran.error().message.c_str());
-    return kExitFailure;
+  while (true) {
+    const auto on_hangup = [&]() -> bool {
+      if (replaying) {
+        spdlog::warn("SIGHUP: a replay runs with its configuration to the end; ignored");
+        return false;
+      }
+      if (!config_file) {
+        spdlog::warn("SIGHUP: started without --config, there is no file to reload; ignored");
+        return false;
+      }
+      radcal::Result<DaemonConfig> loaded = radcal::daemon::LoadDaemonConfig(*config_file);
+      if (loaded.ok() && state_dir) loaded->daemon.state_dir = *state_dir;
+      radcal::Status checked =
+          loaded.ok() ? radcal::daemon::Daemon::Check(*loaded) : radcal::Status(loaded.error());
+      if (!checked.ok()) {
+        spdlog::error("SIGHUP: {} refused, the running configuration is kept: {}", *config_file,
+                      checked.error().message);
+        return false;
+      }
+      if (*loaded == config) {
+        spdlog::info("SIGHUP: {} is unchanged; nothing to reload", *config_file);
+        return false;
+      }
+      spdlog::info("SIGHUP: reloading {}", *config_file);
+      const std::lock_guard lock(reload_mutex);
+      reloaded = std::move(*loaded);
+      return true;
+    };
+    radcal::Status ran;
+    {
+      SignalThread signals(daemon->get(), on_hangup);
+      ran = (*daemon)->Run();
+    }
+    if (!ran.ok()) {
+      std::fprintf(stderr, "radcald: %s\n", ran.error().message.c_str());
+      return kExitFailure;
+    }
+    std::optional<DaemonConfig> next;
+    {
+      const std::lock_guard lock(reload_mutex);
+      next = std::move(reloaded);
+      reloaded.reset();
+    }
+    if (!next) break;
+    daemon->reset();  // its sources and state files are closed before the next one opens them
+    radcal::daemon::SetUpLogging(next->daemon.log_level);
+    radcal::Result<std::unique_ptr<radcal::daemon::Daemon>> replacement =
+        radcal::daemon::Daemon::Create(*next, std::nullopt);
+    if (!replacement.ok()) {
+      // Checked before the old daemon stopped; what fails now is the state directory.
+      spdlog::error("reload: {}; going on with the previous configuration",
+                    replacement.error().message);
+      replacement = radcal::daemon::Daemon::Create(config, std::nullopt);
+      if (!replacement.ok()) {
+        std::fprintf(stderr, "radcald: %s\n", replacement.error().message.c_str());
+        return kExitFailure;
+      }
+    } else {
+      config = std::move(*next);
+      spdlog::info("reload: running the new configuration");
+    }
+    daemon = std::move(replacement);
   }
   if (replaying && !command_line.Has("--quiet")) {
     radcal::Result<radcal::state::StateStore> store =

@@ -39,6 +39,10 @@ void SystemdNotifier::Stopping() {
   if (enabled_) ::sd_notify(0, "STOPPING=1");
 }
 
+void SystemdNotifier::Reloading() {
+  if (enabled_) ::sd_notify(0, "RELOADING=1");
+}
+
 void SystemdNotifier::RunWatchdog() {
   const Duration half = *watchdog_interval_ / 2;
   std::uint64_t seen = progress_.load();

@@ -29,7 +29,11 @@ struct ReplayInputs {
   /// One recording per radar of the configuration, in order (a default configuration has one).
   std::vector<std::filesystem::path> radar_files;
   std::optional<ReplayFormat> radar_format;
+  /// The camera: a TUM pose file, or (when empty) an EuRoC image folder through the configured
+  /// camera.mode (VO or a fiducial) with its intrinsics.
   std::filesystem::path camera_poses;
+  std::filesystem::path camera_images;
+  std::filesystem::path camera_intrinsics;
   /// nullopt: as fast as possible (deterministic).
   std::optional<double> speed;
   /// Serve the control socket in the configuration's runtime_dir during the replay.
@@ -59,8 +63,14 @@ class Daemon {
   /// Opens the sources and runs until Stop() or the end of a replay. Errors: a source that
   /// cannot be opened.
   Status Run();
-  /// Ends Run() soon (any thread; not from a signal handler: use a signal thread).
-  void Stop();
+  /// Every problem of `config` that Create would refuse it for, without opening anything: for a
+  /// reload that must be refused whole before the running daemon stops.
+  static Status Check(const DaemonConfig& config);
+
+  enum class StopReason { kShutdown, kReload };
+  /// Ends Run() soon (any thread; not from a signal handler: use a signal thread). systemd is
+  /// told STOPPING=1, or RELOADING=1 when a daemon of a new configuration follows.
+  void Stop(StopReason reason = StopReason::kShutdown);
 
   const DaemonConfig& config() const { return config_; }
   const std::filesystem::path& state_dir() const;

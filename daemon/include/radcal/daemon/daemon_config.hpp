@@ -365,6 +365,12 @@ struct DaemonConfig {
   bool operator==(const DaemonConfig&) const = default;
 };
 
+/// Whether a configuration's inputs are recordings: every radar a replay and the camera a TUM
+/// file, an EuRoC folder or a video file (kAll: radcald runs it as a replay, on the recordings'
+/// own time base), none of them (kNone: live), or some (kMixed: refused, the time bases differ).
+enum class RecordedInputs { kNone, kAll, kMixed };
+RecordedInputs RecordedInputsOf(const DaemonConfig& config);
+
 /// One "key.path = value" line per key, in schema order, each value that differs from
 /// the default followed by "(default: ...)". For the daemon's start-up log.
 std::string Describe(const DaemonConfig& config);

@@ -5,6 +5,7 @@
 //   WATCHDOG=1   every half watchdog interval, but only while the estimator loop makes progress:
 //                a stuck estimator (a deadlock, a source that blocks it) stops the pings, and
 //                systemd restarts the service (WatchdogSec=, Restart=on-failure);
+//   RELOADING=1  when a reload of the configuration (SIGHUP) begins; READY=1 ends it;
 //   STOPPING=1   when shutdown begins.
 // Outside systemd (no NOTIFY_SOCKET) every call does nothing. The watchdog runs on a thread of its
 // own, fed by Progress() from the estimator's tick.
@@ -37,6 +38,9 @@ class SystemdNotifier {
   void Ready();
   void Status(const std::string& line);
   void Stopping();
+  /// A reload of the configuration begins; the next Ready() (of the daemon built from the new
+  /// configuration) ends it.
+  void Reloading();
   /// The estimator loop made progress (a tick ran): the next watchdog ping may go out.
   void Progress() { progress_.fetch_add(1); }
 
