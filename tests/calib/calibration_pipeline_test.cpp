@@ -113,7 +113,7 @@ TEST(CalibrationPipelineTest, MeasuresTheDopplerNoiseItWasNotTold) {
 TEST(CalibrationPipelineTest, NoisyClosedFormOnExcitingMotionLetsTheBatchDecide) {
   sim::ScenarioOptions scenario_options = MakeScenarioOptions(TrajectoryProfile::kAgile, 2, false);
   scenario_options.camera.source = sim::CameraPoseSource::kCheckerboardPnp;
-  scenario_options.camera.board.corner_sigma_px = 0.4;
+  scenario_options.camera.board.corner_sigma_px = 0.8;
   const sim::Scenario scenario = sim::GenerateScenario(scenario_options);
   const auto [report, progress] = CalibrateWithProgress(scenario);
   ASSERT_TRUE(report.closed_form.has_value()) << report.closed_form_error;
@@ -122,7 +122,7 @@ TEST(CalibrationPipelineTest, NoisyClosedFormOnExcitingMotionLetsTheBatchDecide)
   EXPECT_TRUE(std::any_of(progress.begin(), progress.end(), [](const std::string& line) {
     return line.find("the motion can show the extrinsic") != std::string::npos;
   }));
-  ExpectAccurate(report.result, Truth(scenario), "agile at 0.4 px", 4.0);
+  ExpectAccurate(report.result, Truth(scenario), "agile at 0.8 px", 4.0);
 }
 
 TEST(CalibrationPipelineTest, ArbitraryMountingMetricPoses) {

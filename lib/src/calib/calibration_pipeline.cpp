@@ -111,6 +111,14 @@ std::optional<double> FitSegmentScale(const CameraVelocity& camera,
   return fit(options.outlier_chi2, *first, noise);
 }
 
+// The closed form's camera splines have the batch's knot spacing, so that the start it gives comes
+// from the trajectory the batch refines, and one setting shapes both.
+spline::PoseSplineFitOptions CameraSplineOptions(const BatchCalibrationOptions& batch) {
+  spline::PoseSplineFitOptions spline_options;
+  spline_options.dt = batch.knot_spacing;
+  return spline_options;
+}
+
 // Starts for the scales of the segments other than the one the closed form ran on (which has
 // `extrinsic.scale`), keyed by segment id; a segment without a fit is left to `scale`.
 std::vector<SegmentScale> SegmentScales(const std::vector<StampedPose>& camera_poses,
@@ -118,6 +126,7 @@ std::vector<SegmentScale> SegmentScales(const std::vector<StampedPose>& camera_p
                                         std::size_t closed_form_segment,
                                         const std::vector<ClosedFormRadarSample>& radar,
                                         const CalibrationParameters& extrinsic,
+                                        const spline::PoseSplineFitOptions& spline_options,
                                         const ClosedFormOptions& options) {
   std::vector<SegmentScale> scales;
   for (std::size_t k = 0; k < segments.size(); ++k) {
@@ -125,7 +134,8 @@ std::vector<SegmentScale> SegmentScales(const std::vector<StampedPose>& camera_p
       scales.push_back({segments[k].id, extrinsic.scale});
       continue;
     }
-    Result<CameraVelocity> camera = CameraVelocity::Fit(segments[k].Poses(camera_poses));
+    Result<CameraVelocity> camera =
+        CameraVelocity::Fit(segments[k].Poses(camera_poses), spline_options);
     if (!camera.ok()) continue;
     if (const std::optional<double> s = FitSegmentScale(*camera, radar, extrinsic, options)) {
       scales.push_back({segments[k].id, *s});
@@ -173,7 +183,7 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
                                      const CalibrationOptions& options, CalibrationReport report) {
   ClosedFormOptions closed_form_options = options.closed_form;
   closed_form_options.metric = options.batch.metric;
-  closed_form_options.time_offset_window = DurationFromSeconds(options.batch.time_offset_window_s);
+  closed_form_options.time_offset_window_s = options.batch.time_offset_window_s;
 
   Result<std::vector<CameraSegment>> split = SplitCameraSegments(camera_poses);
   if (!split.ok()) {
@@ -200,7 +210,8 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
   const std::vector<ClosedFormRadarSample> velocities =
       RadarVelocities(radar_frames, options.batch.ego_velocity);
   Result<CameraVelocity> camera = CameraVelocity::Fit(
-      segments.empty() ? std::vector<StampedPose>{} : segments[longest].Poses(camera_poses));
+      segments.empty() ? std::vector<StampedPose>{} : segments[longest].Poses(camera_poses),
+      CameraSplineOptions(options.batch));
   if (!camera.ok()) {
     report.closed_form_error = "camera spline: " + camera.error().ToString();
   } else {
@@ -310,8 +321,9 @@ CalibrationReport CalibrateWithNoise(const std::vector<RadarFrame>& radar_frames
   // The other segments' scales, from the shared extrinsic and offset just chosen. A user's guess
   // keeps the per-segment scales it gives; the metric case has nothing to fit.
   if (!options.batch.metric && segments.size() > 1 && report.initial_guess.segment_scales.empty()) {
-    report.initial_guess.segment_scales = SegmentScales(camera_poses, segments, longest, velocities,
-                                                        report.initial_guess, closed_form_options);
+    report.initial_guess.segment_scales =
+        SegmentScales(camera_poses, segments, longest, velocities, report.initial_guess,
+                      CameraSplineOptions(options.batch), closed_form_options);
     for (const SegmentScale& entry : report.initial_guess.segment_scales) {
       Report(options,
              "segment " + std::to_string(entry.segment) + ": scale start " + Fixed(entry.scale, 4));
@@ -342,7 +354,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (!batch.IsValid(error)) return false;
   ClosedFormOptions synced = closed_form;
   synced.metric = batch.metric;
-  synced.time_offset_window = DurationFromSeconds(batch.time_offset_window_s);
+  synced.time_offset_window_s = batch.time_offset_window_s;
   if (!synced.IsValid(error)) return false;
   if (!static_scene.IsValid(error)) return false;
   if (initial_guess.has_value()) {

@@ -292,7 +292,7 @@ class ClosedFormSolver {
     *R = geometry::ExpSO3<double>(Vector3d(delta.head<3>())) * *R;
     *t += delta.segment<3>(3);
     if (!options_.metric) *s *= std::exp(delta(6));
-    const std::int64_t window_ns = options_.time_offset_window.count();
+    const std::int64_t window_ns = DurationFromSeconds(options_.time_offset_window_s).count();
     const std::int64_t tau_ns = std::clamp<std::int64_t>(
         tau->count() + std::llround(delta(P - 1) * 1e9), -window_ns, window_ns);
     *tau = Duration(tau_ns);
@@ -451,7 +451,7 @@ Result<ClosedFormResult> SolveClosedForm(const CameraVelocity& camera,
   if (!options.IsValid(&option_error)) {
     return Error{ErrorCode::kInvalidArgument, "closed form options: " + option_error};
   }
-  const Duration window = options.time_offset_window;
+  const Duration window = DurationFromSeconds(options.time_offset_window_s);
   const double floor2 = options.velocity_sigma_floor_mps * options.velocity_sigma_floor_mps;
 
   // Step 1: usable frames.

@@ -8,8 +8,9 @@
 namespace radcal::calib {
 
 bool ClosedFormOptions::IsValid(std::string* error) const {
-  if (time_offset_window.count() < 0)
-    return Fail(error, "closed_form.time_offset_window must be >= 0");
+  if (!(std::isfinite(time_offset_window_s) && time_offset_window_s >= 0.0)) {
+    return Fail(error, "closed_form.time_offset_window_s must be finite and >= 0");
+  }
   if (time_offset_grid_step.count() <= 0) {
     return Fail(error, "closed_form.time_offset_grid_step must be positive");
   }
@@ -41,7 +42,7 @@ bool ClosedFormOptions::IsValid(std::string* error) const {
 
 std::string ClosedFormOptions::Describe() const {
   std::ostringstream out;
-  out << "time_offset_window_s = " << ToSeconds(time_offset_window) << '\n'
+  out << "time_offset_window_s = " << time_offset_window_s << '\n'
       << "time_offset_grid_step_s = " << ToSeconds(time_offset_grid_step) << '\n'
       << "time_offset_tolerance_s = " << ToSeconds(time_offset_tolerance) << '\n'
       << "metric = " << (metric ? "true" : "false") << '\n'

@@ -48,7 +48,8 @@ namespace radcal::calib {
 
 struct CalibrationOptions {
   /// The batch problem. Its `metric` and `time_offset_window_s` also govern the closed form, so
-  /// the two stages always search the same space.
+  /// the two stages always search the same space, and its `knot_spacing` the closed form's camera
+  /// spline, so that both see the same trajectory.
   BatchCalibrationOptions batch;
   /// The closed form's own knobs (tau grid step, robust weights, degeneracy thresholds).
   ClosedFormOptions closed_form;

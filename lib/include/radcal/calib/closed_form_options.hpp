@@ -27,8 +27,10 @@ namespace radcal::calib {
 
 struct ClosedFormOptions {
   // --- time offset ----------------------------------------------------------------------------
-  /// tau is searched in [-window, +window] (thesis: a fraction of a second between two clocks).
-  Duration time_offset_window = std::chrono::milliseconds(250);
+  /// tau is searched in [-window, +window] [s] (thesis: a fraction of a second between two
+  /// clocks). In seconds like the batch's window (BatchCalibrationOptions::time_offset_window_s)
+  /// and the offset it bounds, which every result holds as a double.
+  double time_offset_window_s = 0.25;
   /// Step of the coarse grid. It must be shorter than half the period of the fastest motion, or
   /// the grid can step over the minimum; 10 ms is a twentieth of a 5 Hz wobble.
   Duration time_offset_grid_step = std::chrono::milliseconds(10);
