@@ -106,7 +106,7 @@ TEST(CalibrationPipelineTest, MeasuresTheDopplerNoiseItWasNotTold) {
   EXPECT_EQ(given.doppler_sigma_mps, 0.05);
 }
 
-// Agile motion under 0.4 px of corner noise: the radar barely translates, so the closed form's
+// Agile motion under 0.8 px of corner noise: the radar barely translates, so the closed form's
 // rotation and scale are too uncertain for its start thresholds, but the motion turns about every
 // axis and changes direction, so the batch runs from it and decides, and its answer holds within
 // its covariance (absolute limits as for four times the default noise).
