@@ -55,7 +55,8 @@ radcal::cli::CommandLine MakeCommandLine() {
           {"--state-dir", "DIR", "the state directory (default: the configuration's)"},
           {"--quiet", "", "no timeline at the end of a replay"},
           {"--version", "", "print the version and exit"},
-      });
+      },
+      /*program=*/"");
 }
 
 std::vector<std::string> SplitCommas(const std::string& text) {

@@ -14,8 +14,12 @@ Error UsageError(std::string message) {
 
 }  // namespace
 
-CommandLine::CommandLine(std::string command, std::string summary, std::vector<OptionSpec> specs)
-    : command_(std::move(command)), summary_(std::move(summary)), specs_(std::move(specs)) {
+CommandLine::CommandLine(std::string command, std::string summary, std::vector<OptionSpec> specs,
+                         std::string program)
+    : command_(std::move(command)),
+      program_(std::move(program)),
+      summary_(std::move(summary)),
+      specs_(std::move(specs)) {
   specs_.push_back({"--help", "", "print this help and exit"});
 }
 
@@ -139,7 +143,8 @@ Result<std::uint64_t> CommandLine::Unsigned(std::string_view name,
 
 std::string CommandLine::Usage() const {
   std::ostringstream out;
-  out << "usage: radcal " << command_ << " [options]\n" << summary_ << "\n\noptions:\n";
+  out << "usage: " << (program_.empty() ? command_ : program_ + " " + command_) << " [options]\n"
+      << summary_ << "\n\noptions:\n";
   for (const OptionSpec& spec : specs_) {
     std::string left = "  " + spec.name + (spec.value_name.empty() ? "" : " " + spec.value_name);
     if (left.size() < 28) left.resize(28, ' ');

@@ -23,7 +23,10 @@ struct OptionSpec {
 
 class CommandLine {
  public:
-  CommandLine(std::string command, std::string summary, std::vector<OptionSpec> specs);
+  /// `program` begins the usage line before `command` ("radcal calibrate"); a program of its own
+  /// (radcald) passes its name as `command` and an empty `program`.
+  CommandLine(std::string command, std::string summary, std::vector<OptionSpec> specs,
+              std::string program = "radcal");
 
   /// Parses argv after the command name. Every problem is reported, not only the first.
   Status Parse(const std::vector<std::string_view>& args);
@@ -50,6 +53,7 @@ class CommandLine {
   const OptionSpec* Find(std::string_view name) const;
 
   std::string command_;
+  std::string program_;
   std::string summary_;
   std::vector<OptionSpec> specs_;
   std::map<std::string, std::string, std::less<>> values_;
