@@ -330,7 +330,7 @@ TEST(EgoVelocityEstimatorTest, DeterministicForASeed) {
 }
 
 // The simulator aliases every Doppler into [-v_max, v_max) with v_max = 2.56 m/s (a TI profile
-// METHOD.md mentions) while the car drives at 2.2-7.8 m/s: most Dopplers are folded.
+// docs/conventions.md mentions) while the car drives at 2.2-7.8 m/s: most Dopplers are folded.
 TEST(EgoVelocityEstimatorTest, UnwrapsAliasedDopplers) {
   sim::ScenarioOptions scenario_options =
       sim::ScenarioOptions::ForProfile(TrajectoryProfile::kVehicle, 7);

@@ -1,6 +1,6 @@
 // CalibrationParameters: the spatiotemporal calibration of a radar to a camera.
 //
-// Four things relate the radar's measurements to the camera's egomotion (METHOD.md):
+// Four things relate the radar's measurements to the camera's egomotion (docs/conventions.md):
 //   T_cr   the extrinsic, p_c = R_cr p_r + t_cr (t_cr is the radar origin in the camera frame, m);
 //   tau    the time offset, a radar measurement stamped t happened at camera-clock time t + tau;
 //   s      the scale of the camera egomotion, metric length = s x camera length (1 when metric).

@@ -8,7 +8,8 @@
 //      fix it: every later stage separates static points from moving ones with a band of k sigma
 //      and weights by the residual spread, so a sigma far from the truth biases them all;
 //   1. per-frame radar ego-velocity (RANSAC on Doppler) and a smoothing spline of the camera poses;
-//   2. the closed form of METHOD.md: linear in A = R_cr / s and b = t_cr / s on a grid of tau, A
+//   2. the closed form of docs/conventions.md: linear in A = R_cr / s and b = t_cr / s on a grid of
+//   tau, A
 //      projected onto (1/s) SO(3), then refined (SolveClosedForm);
 //   3. the batch problem from that start, with the tightly coupled residual by default;
 //   4. when stage 3 is ok: the detections that are no static world point seen again from its

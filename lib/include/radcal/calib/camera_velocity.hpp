@@ -1,11 +1,12 @@
 // CameraVelocity: the camera's own linear and angular velocity, in the camera frame, from its
 // egomotion T_wc.
 //
-// The closed-form initialisation (METHOD.md) compares, frame by frame, the radar ego-velocity v_r
-// with the camera velocity at the same instant, v_c = R_wc^T dp_wc/dt (camera units / s, in c),
-// and the camera's body angular velocity omega_c (dR_wc/dt = R_wc Hat(omega_c), rad/s, in c). A
-// tracker reports poses, not velocities, at instants that are not the radar's, so the poses are
-// differentiated through a fitted trajectory, queried at arbitrary camera-clock times.
+// The closed-form initialisation (docs/conventions.md) compares, frame by frame, the radar
+// ego-velocity v_r with the camera velocity at the same instant, v_c = R_wc^T dp_wc/dt (camera
+// units / s, in c), and the camera's body angular velocity omega_c (dR_wc/dt = R_wc Hat(omega_c),
+// rad/s, in c). A tracker reports poses, not velocities, at instants that are not the radar's, so
+// the poses are differentiated through a fitted trajectory, queried at arbitrary camera-clock
+// times.
 //
 // The trajectory is the SO(3) + R^3 B-spline of order 4 that FitPoseSpline fits (thesis 2.1.5),
 // not a local polynomial around each query:
@@ -19,8 +20,8 @@
 // Besides v_c and omega_c a query returns their time derivatives, dv_c/dt (in c: -omega_c x v_c +
 // R_wc^T d^2p_wc/dt^2) and alpha_c, which the time offset's Jacobian needs (thesis eq. 5.55).
 //
-// World frame, scale: nothing is assumed about w (METHOD.md) and the velocities do not depend on
-// it; v_c is in the units of the poses, metric v_c = s x v_c.
+// World frame, scale: nothing is assumed about w (docs/conventions.md) and the velocities do not
+// depend on it; v_c is in the units of the poses, metric v_c = s x v_c.
 #pragma once
 
 #include <Eigen/Core>

@@ -2,8 +2,8 @@
 //
 // The batch calibration (thesis Problem 10, eq. 5.41) is a non-linear least-squares problem: it
 // needs a starting point, which the documents do not give and a daemon in the field does not have
-// (METHOD.md, "Where the documents are wrong or silent"). The camera moves with the radar, so at a
-// radar measurement stamped t, which happened at camera time t + tau,
+// (docs/conventions.md, "Where the documents are wrong or silent"). The camera moves with the
+// radar, so at a radar measurement stamped t, which happened at camera time t + tau,
 //   s v_c(t + tau) = R_cr v_r(t) - omega_c(t + tau) x t_cr            (rigid-body velocities)
 // with v_c, omega_c the camera's velocity (camera units) and body rate in c (CameraVelocity) and
 // v_r the radar ego-velocity in r. For a fixed tau this is LINEAR in A = R_cr / s and b = t_cr / s:

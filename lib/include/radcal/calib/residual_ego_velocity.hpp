@@ -2,11 +2,11 @@
 //
 //   e = L^-1 (v_r,pred(t + tau) - v_r,meas),     Sigma_v = L L^T,
 // where v_r,meas and Sigma_v are the frame's ego-velocity estimate and covariance (thesis eq.
-// 5.5-5.7 with the inverse restored, METHOD.md) and v_r,pred = R_cr^T (s v_c + omega_c x t_cr) is
-// what the camera spline predicts at camera time t + tau (residual_radar_span.hpp). Whitening by
-// the frame's own covariance weights every frame by what its detections actually determined: a
-// frame with few or badly spread points counts less. A planar estimate (no vz) whitens x and y
-// only; its third residual is zero.
+// 5.5-5.7 with the inverse restored, docs/conventions.md) and v_r,pred = R_cr^T (s v_c + omega_c x
+// t_cr) is what the camera spline predicts at camera time t + tau (residual_radar_span.hpp).
+// Whitening by the frame's own covariance weights every frame by what its detections actually
+// determined: a frame with few or badly spread points counts less. A planar estimate (no vz)
+// whitens x and y only; its third residual is zero.
 #pragma once
 
 #include <ceres/cost_function.h>

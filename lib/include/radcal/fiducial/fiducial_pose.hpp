@@ -2,7 +2,7 @@
 //
 // A fiducial (a chessboard, one AprilTag or a layout of several) defines the world frame w: its
 // points are known in w, in metres, so the pose T_wc recovered from their images is metric (scale
-// 1, METHOD.md) and p_w = R_wc p_c + t_wc.
+// 1, docs/conventions.md) and p_w = R_wc p_c + t_wc.
 //
 // The covariance is that of the least-squares estimate, sigma^2 (J^T J)^-1, where J is the
 // Jacobian of the 2N reprojection residuals [px] and sigma^2 = r^T r / (2N - 6) is the pixel noise

@@ -5,7 +5,7 @@
 // rotation closest to M in the Frobenius norm is R = U diag(1, 1, d) V^T with M = U S V^T and
 // d = det(U V^T) in {+1, -1} (Horn 1988, Umeyama 1991): the sign flip on the smallest singular
 // direction keeps det(R) = +1 when M contains a reflection. If M ~= k R for a scalar k, as when
-// the closed form in METHOD.md estimates A = R_cr / s, then k = trace(R^T M) / 3.
+// the closed form in docs/conventions.md estimates A = R_cr / s, then k = trace(R^T M) / 3.
 //
 // The projection is unique when M has rank >= 2. When the second singular value vanishes
 // relative to the largest (rank <= 1, or non-finite input), every rotation about an undetermined

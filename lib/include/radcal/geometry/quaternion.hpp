@@ -3,8 +3,8 @@
 // q = [w, x, y, z] = [cos(theta/2), sin(theta/2) a] represents the same rotation as
 // Exp(theta a); q and -q are the same rotation (the double cover, thesis eq. 2.20). Storage
 // follows Eigen::Quaternion (coeffs() is x, y, z, w in memory), but radcal PRINTS quaternions as
-// [w, x, y, z] (METHOD.md) and TUM files store qx qy qz qw; ToWxyz/FromWxyz are the one place
-// where the printed order is produced and read, so no caller indexes coeffs() by hand.
+// [w, x, y, z] (docs/conventions.md) and TUM files store qx qy qz qw; ToWxyz/FromWxyz are the one
+// place where the printed order is produced and read, so no caller indexes coeffs() by hand.
 //
 // The functions here share the singularity handling of so3.hpp: a Taylor branch in theta^2 (or
 // |q_v|^2) where a closed form divides by a vanishing quantity, atan2 instead of acos, and

@@ -2,9 +2,9 @@
 //
 // A transform T_ab = {R_ab, t_ab} maps points from frame b into frame a: p_a = R_ab p_b + t_ab, so
 // T_ab * T_bc = T_ac and t_ab is the origin of b seen in a (thesis eq. 2.21; the extrinsic T_cr
-// of METHOD.md is one of these). It is stored as a rotation matrix and a translation rather than
-// a 4x4 matrix, so composing two of them costs two 3x3 products and nothing is wasted on the
-// constant bottom row.
+// of docs/conventions.md is one of these). It is stored as a rotation matrix and a translation
+// rather than a 4x4 matrix, so composing two of them costs two 3x3 products and nothing is wasted
+// on the constant bottom row.
 //
 // Twists are xi = [rho; phi] with the TRANSLATION part first (Barfoot, Sophus). They relate to
 // the group by

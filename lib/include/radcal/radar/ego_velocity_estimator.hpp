@@ -1,9 +1,10 @@
 // EgoVelocityEstimator: the radar's own velocity from the Doppler of the static world.
 //
-// A static target seen at unit direction u (in r) has doppler = -u . v_r (METHOD.md; thesis eq.
-// 5.2), so N static points give the linear system y = A v_r with y_i = -doppler_i and A's rows the
-// u_i (eq. 5.3 planar, eq. 5.4 in 3-D). Real frames also hold moving objects and multipath ghosts
-// (thesis 5.2, "Doppler phenomenology"), which a plain least-squares fit would follow. Per frame:
+// A static target seen at unit direction u (in r) has doppler = -u . v_r (docs/conventions.md;
+// thesis eq. 5.2), so N static points give the linear system y = A v_r with y_i = -doppler_i and
+// A's rows the u_i (eq. 5.3 planar, eq. 5.4 in 3-D). Real frames also hold moving objects and
+// multipath ghosts (thesis 5.2, "Doppler phenomenology"), which a plain least-squares fit would
+// follow. Per frame:
 //
 //  1. Gates. A point is used when it is finite, its range, azimuth and elevation are within the
 //     options' limits and its SNR is at least min_snr_db (the SNR gate is skipped for a frame
@@ -29,8 +30,8 @@
 //  5. Acceptance: fewer than min_inliers inliers: too_few_inliers; inliers / gated below
 //     min_inlier_ratio: low_inlier_ratio; the inliers' direction spread (smallest singular value
 //     of A / sqrt(N)) below min_direction_spread: ill_conditioned. Otherwise ok, with the
-//     covariance sigma^2 (A^T A)^-1, sigma^2 = e^T e / (N - d) (least squares; METHOD.md on eq.
-//     5.7), or the ODR's (J^T J)^-1 scaled by its chi^2 / (N - d).
+//     covariance sigma^2 (A^T A)^-1, sigma^2 = e^T e / (N - d) (least squares; docs/conventions.md
+//     on eq. 5.7), or the ODR's (J^T J)^-1 scaled by its chi^2 / (N - d).
 //
 // Doppler unwrapping (doppler_ambiguity_mps = v_max > 0). A radial speed beyond v_max is reported
 // folded by a multiple of 2 v_max, so a static point's true Doppler is one of doppler + 2 k v_max,

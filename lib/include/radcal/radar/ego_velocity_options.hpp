@@ -15,7 +15,7 @@
 //
 // The defaults gate nothing but the near field, assume a TI-class sensor (Doppler noise 0.05 m/s,
 // angle noise about 1 deg) and accept what the thesis' data had: at least 15 inliers and an inlier
-// ratio above 50 % (thesis 5.6; METHOD.md, "radar preprocessing").
+// ratio above 50 % (thesis 5.6; docs/conventions.md, "radar preprocessing").
 #pragma once
 
 #include <cstddef>
@@ -41,7 +41,7 @@ enum class EgoVelocityModel {
 /// How the inliers are fitted after RANSAC.
 enum class EgoVelocityFit {
   /// Ordinary least squares on the Doppler residuals, thesis eq. 5.5-5.6; covariance
-  /// sigma^2 (A^T A)^-1 with sigma^2 = e^T e / (N - d) (METHOD.md corrects eq. 5.7).
+  /// sigma^2 (A^T A)^-1 with sigma^2 = e^T e / (N - d) (docs/conventions.md corrects eq. 5.7).
   kLeastSquares,
   /// Orthogonal distance regression: the maximum-likelihood fit when the directions are noisy
   /// too. A direction error du adds du . v_r to the Doppler residual, so the residual of point i

@@ -1,9 +1,9 @@
 // EgoVelocityResult: what one radar frame says about the radar's velocity, and how sure it is.
 //
-// The velocity v_r_mps is the radar's velocity w.r.t. the world, expressed in r (METHOD.md); the
-// covariance is the one a calibration weights its residual with (thesis eq. 5.31). Both are
-// meaningful only when HasEstimate(status) (ok or zero); otherwise v_r_mps is zero and the
-// covariance is zero, and the status says why.
+// The velocity v_r_mps is the radar's velocity w.r.t. the world, expressed in r
+// (docs/conventions.md); the covariance is the one a calibration weights its residual with (thesis
+// eq. 5.31). Both are meaningful only when HasEstimate(status) (ok or zero); otherwise v_r_mps is
+// zero and the covariance is zero, and the status says why.
 //
 // In planar mode (planar == true) the z row and column of the covariance are zero and vz = 0: vz
 // is not estimated, not known to be zero. A consumer uses the top-left 2x2 block and must not

@@ -2,8 +2,8 @@
 //
 // Poses are produced at the camera's own instants t_j = start + j / rate (camera clock, no offset)
 // and expressed in a world frame w that is neither the scene frame nor gravity aligned nor the
-// first camera pose: METHOD.md says a calibrator may assume nothing about w. Positions are in
-// camera units, metric length = scale x camera length, so a metric tracker has scale 1. Two
+// first camera pose: docs/conventions.md says a calibrator may assume nothing about w. Positions
+// are in camera units, metric length = scale x camera length, so a metric tracker has scale 1. Two
 // sources:
 //   kTruth           T_wc = T_ws T_sc(t_j) with T_ws a random rigid transform, optionally perturbed
 //                    (rotation: Exp(n) R_wc, n ~ N(0, sigma^2 I) in w; translation: + N(0, sigma^2

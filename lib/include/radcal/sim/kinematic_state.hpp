@@ -14,7 +14,7 @@
 //   v_s(x) = v_s(b) + R_sb (omega_b x t_bx),
 //   a_s(x) = a_s(b) + R_sb (alpha_b x t_bx + omega_b x (omega_b x t_bx)),
 //   omega_x = R_bx^T omega_b,   alpha_x = R_bx^T alpha_b,
-// which is what AttachedFrameState computes. The radar ego-velocity of METHOD.md is
+// which is what AttachedFrameState computes. The radar ego-velocity of docs/conventions.md is
 // VelocityInBody() of the radar's state.
 #pragma once
 

@@ -1,8 +1,9 @@
 // Mounting: the true radar-to-camera extrinsic T_cr of a simulated rig.
 //
-// p_c = R_cr p_r + t_cr (METHOD.md): t_cr is the radar origin in the camera frame. The nominal
-// mount is a radar beside the camera facing the same way, radar boresight (y_r) along the optical
-// axis (z_c), radar right (x_r) along image right (x_c), radar up (z_r) along image up (-y_c):
+// p_c = R_cr p_r + t_cr (docs/conventions.md): t_cr is the radar origin in the camera frame. The
+// nominal mount is a radar beside the camera facing the same way, radar boresight (y_r) along the
+// optical axis (z_c), radar right (x_r) along image right (x_c), radar up (z_r) along image up
+// (-y_c):
 //   R_cr = [1 0 0; 0 0 -1; 0 1 0],   t_cr = (0.08, 0.02, -0.01) m.
 // Calibration should not depend on a mount that happens to be axis-aligned, so by default the seed
 // tilts it by up to a few degrees and shifts it by a few centimetres. Other kinds cover a

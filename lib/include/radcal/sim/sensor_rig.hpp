@@ -4,9 +4,10 @@
 //   R_bc = [1 0 0; 0 0 1; 0 -1 0]  (camera x = rig right, camera z = rig forward, camera y = rig
 //   down),
 // and the radar sits at T_br = T_bc T_cr, so the radar's pose is T_sr = T_sb T_bc T_cr and the
-// camera pose is T_sc = T_sr T_cr^-1 as METHOD.md requires. Truth is kept on the camera clock: a
-// state asked for at Timestamp t is the state at camera-clock time t, i.e. (t - start) seconds into
-// the trajectory. A radar frame stamped t_radar happened at t_radar + tau on this clock.
+// camera pose is T_sc = T_sr T_cr^-1 as docs/conventions.md requires. Truth is kept on the camera
+// clock: a state asked for at Timestamp t is the state at camera-clock time t, i.e. (t - start)
+// seconds into the trajectory. A radar frame stamped t_radar happened at t_radar + tau on this
+// clock.
 //
 // A mounting knock (mounting_knock.hpp) replaces T_cr from one camera-clock instant on: the radar
 // state at t >= t_knock is that of T_sb T_bc T_cr_after, while the camera, which the knock does
