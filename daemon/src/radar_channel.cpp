@@ -43,6 +43,24 @@ const char* ToString(SolveGate gate) {
   return "?";
 }
 
+namespace {
+
+// With a factory calibration, every solve carries it as a prior on T_cr, which holds the rotation
+// and translation directions the motion cannot show (a car on a plane never shows the radar's
+// height) and names them: those two groups need not be shown. Nothing holds the time offset and
+// the scale, and the window must still have enough data.
+bool ReadyWithPrior(const online::ExcitationReport& report) {
+  if (!report.enough_data) return false;
+  for (const online::GroupExcitation& group : report.groups) {
+    const bool held = group.group == online::ParameterGroup::kRotation ||
+                      group.group == online::ParameterGroup::kTranslation;
+    if (group.required && !group.shown && !held) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 RadarChannel::RadarChannel(RadarChannelOptions options)
     : options_(std::move(options)),
       window_(options_.window),
@@ -69,7 +87,9 @@ std::optional<CalibrationJob> RadarChannel::Tick(Timestamp now, bool worker_idle
     return std::nullopt;
   }
   if (!on_demand) {
-    if (!last_report_->ready) {
+    const bool motion_ready =
+        last_report_->ready || (options_.factory.has_value() && ReadyWithPrior(*last_report_));
+    if (!motion_ready) {
       last_gate_ = SolveGate::kMotion;
       return std::nullopt;
     }

@@ -192,6 +192,9 @@ state::HistoryEntry HistoryEntryOf(const ChannelEvent& event) {
     inputs.window_end_s = event.outcome->window_end.seconds();
     entry.calibration =
         calib::CalibrationResultJson(event.outcome->report, event.outcome->options, inputs);
+    // The solve's wall time is the one member that differs between two replays of the same
+    // recording at speed max, whose history must be the same byte for byte: it is left out.
+    if (entry.calibration.contains("solver")) entry.calibration["solver"].erase("total_time_s");
   } else if (event.event.estimate) {
     entry.calibration = EstimateJson(*event.event.estimate);
   }

@@ -5,8 +5,11 @@
 // clock, runs a solver or touches a file. A tick (once a second) trims the window, evaluates the
 // monitor and, when the motion shows every parameter, the window spans at least `min_span`, the
 // cooldown since the last solve has passed and the channel is not paused, hands back a job for the
-// calibration worker. The outcome comes back through OnOutcome, which hands it to the supervisor
-// and returns its events (accepted, rejected, drift, adoption) for the daemon to log and persist.
+// calibration worker. With a factory calibration, which every solve takes as its prior, the
+// rotation and translation need not be shown: the prior holds what the motion leaves open (a car
+// on a plane never shows the radar's height), and the solve names the directions it held. The
+// outcome comes back through OnOutcome, which hands it to the supervisor and returns its events
+// (accepted, rejected, drift, adoption) for the daemon to log and persist.
 //
 // Several radars share one camera: each channel keeps its own window with its own copy of the
 // camera poses (a few hundred kilobytes a minute), so that each is solved on its own.
