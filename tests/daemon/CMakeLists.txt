@@ -25,3 +25,28 @@ radcal_add_test(radcald_control_daemon_test SOURCES control_daemon_test.cpp
 target_include_directories(radcald_control_daemon_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(radcald_control_daemon_test PRIVATE RADCAL_CLI_PATH="$<TARGET_FILE:radcal>")
 add_dependencies(radcald_control_daemon_test radcal)
+
+# radcald end to end: simulated recordings (radcal simulate) replayed through the radcald
+# executable, its state directory read back as a user reads it. Every test named *LongReplay*
+# replays minutes of data and is left out of the sanitizer run (CMakePresets.json, asan).
+function(radcald_add_replay_test name)
+  radcal_add_test(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(${name} PRIVATE RADCAL_PATH="$<TARGET_FILE:radcal>"
+                                             RADCALD_PATH="$<TARGET_FILE:radcald>")
+  add_dependencies(${name} radcal radcald)
+endfunction()
+radcald_add_replay_test(radcald_knock_replay_test SOURCES knock_replay_test.cpp
+                        LIBS radcal_calib_json nlohmann_json::nlohmann_json)
+radcald_add_replay_test(radcald_constant_mounting_replay_test
+                        SOURCES constant_mounting_replay_test.cpp
+                        LIBS radcal_calib_json nlohmann_json::nlohmann_json)
+radcald_add_replay_test(radcald_vehicle_replay_test SOURCES vehicle_replay_test.cpp
+                        LIBS radcald_runtime radcal_io radcal_calib_json
+                             nlohmann_json::nlohmann_json)
+radcald_add_replay_test(radcald_faults_replay_test SOURCES faults_replay_test.cpp
+                        LIBS radcald_runtime radcal_calib_json spdlog::spdlog
+                             nlohmann_json::nlohmann_json)
+# Signals, sd_notify and configuration errors: short paced replays, run under the sanitizers too.
+radcald_add_replay_test(radcald_signals_notify_test SOURCES signals_notify_test.cpp
+                        LIBS radcal_calib_json nlohmann_json::nlohmann_json)
