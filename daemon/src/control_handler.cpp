@@ -127,7 +127,8 @@ json RadarJson(const EstimatorStatus::Radar& radar, Timestamp now) {
                   {"spline_pieces_started", window.spline_pieces_started},
                   {"spline_pieces_dropped_by_cap", window.spline_pieces_dropped_by_cap},
                   {"poses_skipped_by_spline", window.poses_skipped_by_spline}}},
-                {"source", SourceJson(radar.source)}};
+                {"source", SourceJson(radar.source)},
+                {"silences", radar.silences}};
   return json{{"name", radar.name},
               {"state", online::ToString(radar.state)},
               {"paused", radar.paused},
@@ -193,6 +194,7 @@ json StatusJson(const EstimatorStatus& status) {
   }
   json camera = SourceJson(status.camera);
   camera["last_pose_age_s"] = Age(status.now, status.last_camera_pose);
+  camera["silences"] = status.camera_silences;
   return json{{"data_time_s", status.now.seconds()},
               {"ticks", status.ticks},
               {"ended", status.ended},

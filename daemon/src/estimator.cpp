@@ -21,6 +21,7 @@ Estimator::Estimator(EstimatorOptions options, std::vector<RadarChannel*> channe
       on_event_(std::move(on_event)),
       on_tick_(std::move(on_tick)),
       last_radar_stamp_(channels_.size()),
+      radar_silence_(channels_.size()),
       radar_pending_(channels_.size()),
       radar_ended_(channels_.size(), false) {
   assert(channels_.size() == radar_sources_.size() && !channels_.empty());
@@ -58,16 +59,54 @@ void Estimator::RunCommands() {
   if (!commands.empty()) PublishStatus(now_);
 }
 
+void Estimator::LogRefusal(const std::string& source, online::Admission admission,
+                           Timestamp stamp) {
+  if (admission == online::Admission::kAccepted) return;
+  const std::uint64_t n = ++refusals_logged_[{source, admission}];
+  if (n == 1 || n % 100 == 0) {
+    spdlog::warn("{}: sample at {:.3f} s refused by the window: {} ({} so far)", source,
+                 stamp.seconds(), online::ToString(admission), n);
+  }
+}
+
+void Estimator::NoteArrival(const std::string& source, Silence* silence,
+                            const std::optional<Timestamp>& last, Timestamp stamp) {
+  if (!silence->silent) return;
+  silence->silent = false;
+  spdlog::info("{}: data again after {:.1f} s of silence", source,
+               last ? ToSeconds(stamp - *last) : 0.0);
+}
+
+void Estimator::CheckSilence(const std::string& source, Silence* silence,
+                             const std::optional<Timestamp>& last, Timestamp now) {
+  if (silence->silent || !last || now - *last < options_.silence_warning) return;
+  silence->silent = true;
+  ++silence->count;
+  spdlog::warn("{}: nothing for {:.1f} s (silence {} so far); calibration waits for data", source,
+               ToSeconds(now - *last), silence->count);
+}
+
 void Estimator::FeedRadar(std::size_t radar, RadarFrame frame) {
   ++radar_frames_fed_;
-  last_radar_stamp_[radar] = frame.stamp;
-  channels_[radar]->AddRadarFrame(std::move(frame));
+  const Timestamp stamp = frame.stamp;
+  NoteArrival(channels_[radar]->name() + " radar", &radar_silence_[radar], last_radar_stamp_[radar],
+              stamp);
+  last_radar_stamp_[radar] = stamp;
+  LogRefusal(channels_[radar]->name() + " radar", channels_[radar]->AddRadarFrame(std::move(frame)),
+             stamp);
 }
 
 void Estimator::FeedCamera(const StampedPose& pose) {
   ++camera_poses_fed_;
+  NoteArrival("camera", &camera_silence_, last_camera_stamp_, pose.stamp);
   last_camera_stamp_ = pose.stamp;
-  for (RadarChannel* channel : channels_) channel->AddCameraPose(pose);
+  // Every channel judges the pose alike (one camera); the first one's verdict is logged.
+  std::optional<online::Admission> admission;
+  for (RadarChannel* channel : channels_) {
+    const online::Admission a = channel->AddCameraPose(pose);
+    if (!admission) admission = a;
+  }
+  if (admission) LogRefusal("camera", *admission, pose.stamp);
 }
 
 bool Estimator::FillPendingRadar(std::size_t radar) {
@@ -156,6 +195,11 @@ void Estimator::RunTick(Timestamp now) {
                   job->snapshot.begin.seconds(), job->snapshot.end.seconds());
     if (worker_->Submit(std::move(*job))) in_flight_commit_at_ = now + options_.replay_commit_delay;
   }
+  for (std::size_t radar = 0; radar < channels_.size(); ++radar) {
+    CheckSilence(channels_[radar]->name() + " radar", &radar_silence_[radar],
+                 last_radar_stamp_[radar], now);
+  }
+  CheckSilence("camera", &camera_silence_, last_camera_stamp_, now);
   ++ticks_;
   const EstimatorStatus status = PublishStatus(now);
   if (on_tick_) on_tick_(status);
@@ -167,6 +211,7 @@ EstimatorStatus Estimator::PublishStatus(Timestamp now) {
   status.ticks = ticks_;
   status.camera = camera_source_->Health();
   status.last_camera_pose = last_camera_stamp_;
+  status.camera_silences = camera_silence_.count;
   for (std::size_t radar = 0; radar < channels_.size(); ++radar) {
     const RadarChannel& channel = *channels_[radar];
     EstimatorStatus::Radar entry;
@@ -186,6 +231,7 @@ EstimatorStatus Estimator::PublishStatus(Timestamp now) {
     entry.source = radar_sources_[radar]->Health();
     entry.paused = channel.paused();
     entry.last_radar_frame = last_radar_stamp_[radar];
+    entry.silences = radar_silence_[radar].count;
     status.radars.push_back(std::move(entry));
   }
   const std::lock_guard lock(status_mutex_);

@@ -129,6 +129,12 @@ TEST_F(FaultsLongReplay, RadarSilentForThirtySecondsThenBack) {
   ASSERT_FALSE(accepted.empty());
   EXPECT_GT(accepted.back().at("time_s").get<double>() - begin,
             kRadarSilenceBeginS + kRadarSilenceS);
+  // The silence is logged when it begins and when it ends, and counted once.
+  EXPECT_NE(Log().find("radar0 radar: nothing for"), std::string::npos) << Log();
+  EXPECT_NE(Log().find("radar0 radar: data again after 3"), std::string::npos) << Log();
+  ASSERT_EQ(daemon->CurrentStatus().radars.size(), 1u);
+  EXPECT_EQ(daemon->CurrentStatus().radars[0].silences, 1u);
+  EXPECT_EQ(daemon->CurrentStatus().camera_silences, 0u);
 }
 
 TEST_F(FaultsLongReplay, GarbageLinesInTheCandumpAreCountedAndLogged) {

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -43,6 +44,9 @@ struct EstimatorOptions {
   Duration replay_commit_delay = std::chrono::seconds(5);
   /// How long one wait for a source lasts before the stop flag and the commands are looked at.
   Duration poll_interval = std::chrono::milliseconds(20);
+  /// A source that has delivered before and then nothing for this long (daemon time) is reported
+  /// silent: logged once and counted, and logged again when it comes back.
+  Duration silence_warning = std::chrono::seconds(2);
 };
 
 /// One event of one radar, as the sink receives it.
@@ -73,12 +77,15 @@ struct EstimatorStatus {
     bool paused = false;
     /// Stamp of the newest radar frame fed to the channel (daemon time); nullopt before one.
     std::optional<Timestamp> last_radar_frame;
+    /// Times the radar fell silent (see EstimatorOptions::silence_warning).
+    std::uint64_t silences = 0;
   };
   Timestamp now;
   std::vector<Radar> radars;
   sources::SourceHealth camera;
   /// Stamp of the newest camera pose fed (daemon time); nullopt before one.
   std::optional<Timestamp> last_camera_pose;
+  std::uint64_t camera_silences = 0;
   /// Ticks run so far: the estimator loop's progress (the watchdog feeds on it).
   std::uint64_t ticks = 0;
   bool ended = false;
@@ -120,6 +127,12 @@ class Estimator {
   /// Replay: the next item of every source, taken out of its queue but not yet fed.
   bool FillPendingRadar(std::size_t radar);
   bool FillPendingCamera();
+  struct Silence;
+  void LogRefusal(const std::string& source, online::Admission admission, Timestamp stamp);
+  void NoteArrival(const std::string& source, Silence* silence,
+                   const std::optional<Timestamp>& last, Timestamp stamp);
+  void CheckSilence(const std::string& source, Silence* silence,
+                    const std::optional<Timestamp>& last, Timestamp now);
   void FeedRadar(std::size_t radar, RadarFrame frame);
   void FeedCamera(const StampedPose& pose);
   void AdvanceTo(Timestamp now);
@@ -160,6 +173,16 @@ class Estimator {
   std::uint64_t radar_frames_fed_ = 0;
   std::vector<std::optional<Timestamp>> last_radar_stamp_;
   std::optional<Timestamp> last_camera_stamp_;
+  /// A source's silence (see EstimatorOptions::silence_warning), tracked per source.
+  struct Silence {
+    bool silent = false;
+    std::uint64_t count = 0;
+  };
+  std::vector<Silence> radar_silence_;
+  Silence camera_silence_;
+  /// Refusals of the sliding window logged so far, per source and kind (the first of each kind
+  /// and then every 100th are logged; all are counted in the window's counters).
+  std::map<std::pair<std::string, online::Admission>, std::uint64_t> refusals_logged_;
   std::vector<std::optional<RadarFrame>> radar_pending_;
   std::vector<bool> radar_ended_;
   std::optional<StampedPose> camera_pending_;
