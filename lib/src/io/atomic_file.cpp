@@ -85,7 +85,6 @@ Status WriteAll(int fd, const char* data, std::size_t size, const std::filesyste
   return Status::Ok();
 }
 
-
 Status WriteBytes(const std::filesystem::path& path, const char* data, std::size_t size) {
   if (path.filename().empty()) {
     return Error{ErrorCode::kInvalidArgument, path.string() + ": not a file name"};
