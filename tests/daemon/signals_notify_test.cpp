@@ -243,6 +243,63 @@ TEST_F(RadcaldNotify, StatusLinesAndWatchdogPingsOnlyWhileTheEstimatorProgresses
   EXPECT_EQ(notify.messages().back(), "STOPPING=1") << Joined(notify.messages());
 }
 
+// SIGHUP: an invalid file is refused whole and the service runs on untouched; a valid, changed
+// one replaces the running daemon (RELOADING=1, then READY=1 again), which resumes from the state
+// directory; the signal of the parameter then stops the reloaded daemon. A configuration of
+// recordings runs as a service at the recorded pace here, so that the reload path is the one a
+// live service takes.
+TEST_P(RadcaldSignals, HangupReloadsAValidConfigurationAndRefusesAnInvalidOneWhole) {
+  TempFolder run;
+  NotifySocket notify(run.path() / "notify.sock");
+  const std::filesystem::path config = run.path() / "radcald.yaml";
+  const auto write_config = [&](const std::string& extra) {
+    WriteWholeFile(config, "daemon:\n  state_dir: " + (run.path() / "state").string() + "\n" +
+                               extra + "camera:\n  source: tum\n  tum:\n    file: " +
+                               (Recording() / "camera_tum.txt").string() +
+                               "\nradars:\n  - name: front\n    source: replay\n    replay:\n"
+                               "      file: " +
+                               (Recording() / "radar_canfd.log").string() +
+                               "\n      pace: recorded\n      speed: 5\n");
+  };
+  write_config("");
+  ChildProcess radcald = ChildProcess::Start({RADCALD_PATH, "--config", config.string()},
+                                             run.path() / "radcald.log", {notify.Environment()});
+  ASSERT_TRUE(notify.WaitFor("READY=1", "", milliseconds(20000))) << radcald.Output();
+
+  // Two mistakes: nothing of the file is taken, the daemon goes on.
+  WriteWholeFile(config, "daemon:\n  log_levl: info\nwindow:\n  length_s: sixty\n");
+  radcald.Signal(SIGHUP);
+  notify.ReceiveFor(milliseconds(1500));
+  EXPECT_EQ(notify.Count("RELOADING=1"), 0u) << Joined(notify.messages());
+  EXPECT_TRUE(radcald.WaitFor(milliseconds(0)) == std::nullopt) << radcald.Output();
+  EXPECT_NE(radcald.Output().find("refused, the running configuration is kept"), std::string::npos)
+      << radcald.Output();
+  EXPECT_NE(radcald.Output().find("daemon.log_levl"), std::string::npos) << radcald.Output();
+  EXPECT_NE(radcald.Output().find("window.length_s"), std::string::npos) << radcald.Output();
+
+  // The same file again, unchanged: nothing to do.
+  write_config("");
+  radcald.Signal(SIGHUP);
+  notify.ReceiveFor(milliseconds(1000));
+  EXPECT_EQ(notify.Count("RELOADING=1"), 0u) << Joined(notify.messages());
+  EXPECT_NE(radcald.Output().find("is unchanged"), std::string::npos) << radcald.Output();
+
+  // A valid change: the daemon of the new configuration takes over.
+  write_config("monitor:\n  period_s: 2\n");
+  radcald.Signal(SIGHUP);
+  ASSERT_TRUE(notify.WaitFor("RELOADING=1", "", milliseconds(10000))) << radcald.Output();
+  ASSERT_TRUE(notify.WaitFor("READY=1", "", milliseconds(20000))) << radcald.Output();
+  EXPECT_EQ(notify.Count("READY=1"), 2u) << Joined(notify.messages());
+  EXPECT_NE(radcald.Output().find("reload: running the new configuration"), std::string::npos)
+      << radcald.Output();
+
+  radcald.Signal(GetParam());
+  const std::optional<int> exit_code = WaitForExit(radcald, notify, milliseconds(5000));
+  ASSERT_TRUE(exit_code.has_value()) << radcald.Output();
+  EXPECT_EQ(*exit_code, 0) << radcald.Output();
+  EXPECT_EQ(notify.Count("STOPPING=1"), 1u) << Joined(notify.messages());
+}
+
 TEST(RadcaldConfig, AnInvalidConfigurationReportsEveryErrorAndExitsOne) {
   TempFolder run;
   const std::filesystem::path config = run.path() / "bad.yaml";
