@@ -14,6 +14,7 @@
 
 #include "batch_problem.hpp"
 #include "radcal/geometry/quaternion.hpp"
+#include "radcal/geometry/rotation_matrix_check.hpp"
 
 namespace radcal::calib {
 namespace {
@@ -27,11 +28,6 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-bool IsRotation(const Eigen::Matrix3d& R) {
-  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         R.determinant() > 0.0;
-}
-
 // --- Validation ------------------------------------------------------------------------------
 
 // An empty string when the options are valid and the guess is a usable start.
@@ -40,7 +36,7 @@ std::string CheckOptionsAndGuess(const CalibrationParameters& initial_guess,
   std::string error;
   if (!options.IsValid(&error)) return "invalid options: " + error;
   const double window_s = options.time_offset_window_s;
-  if (!IsRotation(initial_guess.T_cr.R) || !initial_guess.T_cr.t.allFinite()) {
+  if (!geometry::IsRotationMatrix(initial_guess.T_cr.R) || !initial_guess.T_cr.t.allFinite()) {
     return "initial guess: T_cr must be finite with a rotation matrix";
   }
   if (!std::isfinite(initial_guess.time_offset_s) ||
