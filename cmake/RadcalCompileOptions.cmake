@@ -30,16 +30,22 @@ endif()
 # test executable is given and the fuzz seed runs use.
 include(RadcalTestData)
 
-# radcal_add_test(<name> SOURCES <files...> LIBS <targets...>)
+# radcal_add_test(<name> [RUN_SERIAL] SOURCES <files...> LIBS <targets...>)
 # One GoogleTest executable per module; cases are discovered so ctest shows each. Tests read the
-# real captures through tests/support/test_data.hpp.
+# real captures through tests/support/test_data.hpp. RUN_SERIAL: its cases run alone, for tests
+# that hold a process or a thread to a real-time bound (a pseudo-terminal at line rate, a stop
+# within 2 s), so that the load of parallel tests is not what they measure.
 function(radcal_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
                                         radcal_compile_options)
   target_compile_definitions(${name} PRIVATE
     RADCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RADCAL_TEST_DATA_DIR="${RADCAL_TEST_DATA_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(properties TIMEOUT 300)
+  if(ARG_RUN_SERIAL)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()

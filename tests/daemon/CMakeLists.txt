@@ -48,5 +48,6 @@ radcald_add_replay_test(radcald_faults_replay_test SOURCES faults_replay_test.cp
                         LIBS radcald_runtime radcal_calib_json spdlog::spdlog
                              nlohmann_json::nlohmann_json)
 # Signals, sd_notify and configuration errors: short paced replays, run under the sanitizers too.
-radcald_add_replay_test(radcald_signals_notify_test SOURCES signals_notify_test.cpp
+# A stop within 2 s and watchdog pings on a 100 ms beat: alone, not beside parallel tests.
+radcald_add_replay_test(radcald_signals_notify_test RUN_SERIAL SOURCES signals_notify_test.cpp
                         LIBS radcal_calib_json nlohmann_json::nlohmann_json)
