@@ -71,6 +71,20 @@ bool CalibrationWorker::busy() const {
   return job_ || running_ || outcome_;
 }
 
+void CalibrationWorker::RequestCancel() {
+  const std::lock_guard lock(mutex_);
+  if (job_) {
+    job_.reset();
+    jobs_cancelled_.fetch_add(1);
+  }
+  if (running_) cancel_ = true;
+}
+
+bool CalibrationWorker::solving() const {
+  const std::lock_guard lock(mutex_);
+  return running_;
+}
+
 void CalibrationWorker::Cancel() {
   std::unique_lock lock(mutex_);
   if (job_) {

@@ -149,6 +149,15 @@ void CheckConsistency(const DaemonConfig& config, bool require_recorded_inputs,
                report);
   }
   CheckRadarPairs(config.radars, report);
+  // Recordings carry their own time base and live sources the host's: the two cannot meet in
+  // one window. Checked for the configuration about to run: a file may be meant for a replay
+  // whose command line replaces its sources.
+  if (require_recorded_inputs && RecordedInputsOf(config) == RecordedInputs::kMixed) {
+    report("camera.source", {"camera.source", "camera"},
+           std::string("is ") + ToString(config.camera.source) +
+               ": recorded and live sources are mixed (a recording's stamps are its own time "
+               "base, a live source's the host clock's); record every input or none");
+  }
   // An order-4 spline needs four knots inside the window.
   if (config.window.knot_spacing * 4 > config.window.length) {
     report("window.knot_spacing_s", {"window.knot_spacing_s", "window.length_s", "window"},

@@ -262,6 +262,7 @@ json ControlHandler::RunOnEstimator(const std::string& command, const json& requ
     for (std::size_t i = 0; i < radars.size(); ++i) {
       replies.push_back(ApplyCommand(command, request, radars[i], channels[i], estimator));
     }
+    estimator->RefreshStatus();
     {
       const std::lock_guard lock(rendezvous->mutex);
       outcome->radars = std::move(replies);

@@ -16,6 +16,8 @@
 namespace radcal::daemon {
 
 struct Daemon::Parts {
+  explicit Parts(bool sd_notify) : notifier(sd_notify) {}
+
   std::optional<state::StateStore> store;
   std::vector<std::unique_ptr<RadarChannel>> channels;
   std::vector<std::unique_ptr<sources::RadarSource>> radar_sources;
@@ -54,7 +56,7 @@ std::string StatusLine(const EstimatorStatus& status) {
 }
 
 Daemon::Daemon(DaemonConfig config)
-    : config_(std::move(config)), parts_(std::make_unique<Parts>()) {}
+    : config_(std::move(config)), parts_(std::make_unique<Parts>(config_.daemon.sd_notify)) {}
 
 Daemon::~Daemon() {
   Stop();
@@ -69,15 +71,6 @@ Status Daemon::Check(const DaemonConfig& config) {
   validation.require_recorded_inputs = true;
   if (std::vector<ConfigError> errors = ValidateDaemonConfig(config, validation); !errors.empty()) {
     return ConfigErrors(errors);
-  }
-  // Recordings carry their own time base and live sources the host's: the two cannot meet in
-  // one window.
-  if (RecordedInputsOf(config) == RecordedInputs::kMixed) {
-    return Error{ErrorCode::kInvalidArgument,
-                 "invalid configuration: recorded and live sources are mixed (camera.source is " +
-                     std::string(ToString(config.camera.source)) +
-                     "): a recording's stamps are its own time base, a live source's the host "
-                     "clock's; record every input or none"};
   }
   return Status::Ok();
 }
@@ -192,6 +185,10 @@ void Daemon::StopControl() {
   const std::lock_guard lock(parts_->control_mutex);
   if (parts_->control_handler) parts_->control_handler->Shutdown();
   if (parts_->control_server) parts_->control_server->Stop();
+}
+
+bool Daemon::SolveStillRunning() const {
+  return parts_->worker && parts_->worker->solving();
 }
 
 EstimatorStatus Daemon::CurrentStatus() const {

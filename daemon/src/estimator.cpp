@@ -314,7 +314,9 @@ void Estimator::RunLive() {
 
 void Estimator::Finish() {
   if (stop_) {
-    worker_->Cancel();
+    // The daemon is stopping: a running solve is told to end, not waited for (see
+    // Daemon::SolveStillRunning).
+    worker_->RequestCancel();
     return;
   }
   // The end of a recording: the last solve still counts, at the instant it would have taken

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <mutex>
@@ -292,6 +293,15 @@ int main(int argc, char** argv) {
         std::cout << radcal::state::FormatTimeline(*stored, std::nullopt);
       }
     }
+  }
+  if ((*daemon)->SolveStillRunning()) {
+    // Stopped by a signal during a solve: the state is on disk, the solve's outcome is not wanted,
+    // and at its low priority it may take longer to reach its next cancellation check than
+    // systemd's stop timeout allows. The process ends without waiting for it.
+    spdlog::info("exiting without waiting for the cancelled solve");
+    spdlog::shutdown();
+    std::cout.flush();
+    std::_Exit(kExitOk);
   }
   return kExitOk;
 }

@@ -7,9 +7,10 @@
 
 namespace radcal::daemon {
 
-SystemdNotifier::SystemdNotifier() {
+SystemdNotifier::SystemdNotifier(bool allowed) {
   const char* socket = std::getenv("NOTIFY_SOCKET");
-  enabled_ = socket != nullptr && socket[0] != '\0';
+  enabled_ = allowed && socket != nullptr && socket[0] != '\0';
+  if (!enabled_) return;
   std::uint64_t usec = 0;
   // > 0 only when WATCHDOG_USEC is set and WATCHDOG_PID is unset or this process.
   if (::sd_watchdog_enabled(/*unset_environment=*/0, &usec) > 0 && usec > 0) {

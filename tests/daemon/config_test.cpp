@@ -268,6 +268,23 @@ TEST(DaemonConfigErrorTest, BadEnumValue) {
                           "you mean 'serial'?)"));
 }
 
+TEST(DaemonConfigErrorTest, RecordedAndLiveInputsAreNotMixedInTheConfigurationThatRuns) {
+  DaemonConfig config;
+  config.radars[0].source = RadarSource::kSerial;
+  config.radars[0].serial.device = "/dev/ttyACM1";
+  config.camera.tum.file = "/data/camera_tum.txt";
+  std::vector<std::string> errors;
+  for (const ConfigError& error : ValidateDaemonConfig(config, {.require_recorded_inputs = true})) {
+    errors.push_back(error.ToString());
+  }
+  EXPECT_THAT(errors, ElementsAre(HasSubstr("camera.source: is tum: recorded and live sources are "
+                                            "mixed")));
+  // A file read for a replay may leave its sources to the command line.
+  EXPECT_THAT(ValidateDaemonConfig(config), IsEmpty());
+  config.camera.source = CameraSource::kLcm;
+  EXPECT_THAT(ValidateDaemonConfig(config, {.require_recorded_inputs = true}), IsEmpty());
+}
+
 TEST(DaemonConfigErrorTest, MissingRequiredKeys) {
   EXPECT_THAT(ErrorsOf("radars:\n"
                        "  - source: replay\n"

@@ -68,6 +68,11 @@ class CalibrationWorker {
   bool busy() const;
   /// Ends the running solve early and discards its outcome.
   void Cancel();
+  /// Asks the running solve to end at its next check and returns at once (shutdown: the solve's
+  /// outcome is not wanted, and its stage may take a while to reach a check at low priority).
+  void RequestCancel();
+  /// True while a solve runs on the worker's thread.
+  bool solving() const;
 
   std::uint64_t jobs_run() const { return jobs_run_.load(); }
   std::uint64_t jobs_cancelled() const { return jobs_cancelled_.load(); }

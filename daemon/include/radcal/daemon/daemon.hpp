@@ -72,6 +72,10 @@ class Daemon {
   /// told STOPPING=1, or RELOADING=1 when a daemon of a new configuration follows.
   void Stop(StopReason reason = StopReason::kShutdown);
 
+  /// After Run(): a cancelled solve has not reached its next cancellation check yet. Destroying
+  /// the daemon waits for it; a process that is exiting need not (its state is on disk).
+  bool SolveStillRunning() const;
+
   const DaemonConfig& config() const { return config_; }
   const std::filesystem::path& state_dir() const;
   EstimatorStatus CurrentStatus() const;

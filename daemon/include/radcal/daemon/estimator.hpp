@@ -118,6 +118,9 @@ class Estimator {
   void EmitCommandEvent(std::size_t radar, const online::SupervisorEvent& event);
 
   EstimatorStatus CurrentStatus() const;
+  /// Copies the state into CurrentStatus() now (estimator thread only: a command's reply is sent
+  /// after this, so a status asked for after the reply shows the command's effect).
+  void RefreshStatus() { PublishStatus(now_); }
 
   /// Measurements handed to the channels so far.
   std::uint64_t camera_poses_fed() const { return camera_poses_fed_; }

@@ -25,7 +25,8 @@ namespace radcal::daemon {
 
 class SystemdNotifier {
  public:
-  SystemdNotifier();
+  /// `allowed`: the configuration's daemon.sd_notify; false keeps every call silent.
+  explicit SystemdNotifier(bool allowed = true);
   SystemdNotifier(const SystemdNotifier&) = delete;
   SystemdNotifier& operator=(const SystemdNotifier&) = delete;
   ~SystemdNotifier();
