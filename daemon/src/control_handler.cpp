@@ -1,5 +1,6 @@
 #include "radcal/daemon/control_handler.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cassert>
@@ -279,9 +280,9 @@ json ControlHandler::RunOnEstimator(const std::string& command, const json& requ
     spdlog::warn("control: {}: the estimator did not run it within {:.1f} s", command,
                  ToSeconds(options_.command_timeout));
     return ErrorReply(finished ? "radcald is stopping"
-                               : command + ": no answer from the estimator within " +
-                                     std::to_string(ToSeconds(options_.command_timeout)) +
-                                     " s; it may still take effect");
+                               : fmt::format("{}: no answer from the estimator within {:.1f} s; "
+                                             "it may still take effect",
+                                             command, ToSeconds(options_.command_timeout)));
   }
   json reply{{"ok", true}, {"command", command}, {"radars", outcome->radars}};
   std::string errors;

@@ -272,6 +272,7 @@ void ControlServer::Accept() {
                                      " may not control radcald"));
       continue;
     }
+    if (clients_.size() >= options_.max_clients) DropClosedClients();
     if (clients_.size() >= options_.max_clients) {
       Count(&ControlServerCounters::too_many_clients);
       spdlog::warn("control: refused pid {}: {} clients are connected already", client->peer.pid,
@@ -281,6 +282,13 @@ void ControlServer::Accept() {
     }
     clients_.push_back(std::move(client));
   }
+}
+
+void ControlServer::DropClosedClients() {
+  std::erase_if(clients_, [](const std::unique_ptr<Client>& client) {
+    char byte;
+    return ::recv(client->fd, &byte, 1, MSG_PEEK | MSG_DONTWAIT) == 0;
+  });
 }
 
 bool ControlServer::ReadFrom(Client* client) {

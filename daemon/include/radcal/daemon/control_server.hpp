@@ -111,6 +111,9 @@ class ControlServer {
                 platform::StopSignal stop);
   void Serve();
   void Accept();
+  /// Drops the clients that have closed their end with nothing left to read (one-shot clients
+  /// whose hang-up the poll loop has not seen yet), so that they do not count against the limit.
+  void DropClosedClients();
   /// False when the client is to be closed.
   bool ReadFrom(Client* client);
   /// Tells the client its request is too long; false (the client is to be closed).
