@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "radcal/platform/backoff.hpp"
 #include "radcal/platform/clock.hpp"
 
 namespace radcal::camera_capture {
@@ -59,9 +60,7 @@ bool CameraCaptureOptions::IsValid(std::string* error) const {
     reasons += why;
   };
   if (queue_capacity == 0) fail("queue_capacity must be >= 1");
-  if (initial_backoff <= Duration(0)) fail("initial_backoff must be > 0");
-  if (max_backoff < initial_backoff) fail("max_backoff must be >= initial_backoff");
-  if (!std::isfinite(backoff_factor) || backoff_factor < 1.0) fail("backoff_factor must be >= 1");
+  platform::CheckBackoff(initial_backoff, max_backoff, backoff_factor, fail);
   if (max_frame_age && *max_frame_age <= Duration(0)) fail("max_frame_age must be > 0");
   if (log_first_n_problems == 0) fail("log_first_n_problems must be >= 1");
   if (log_every_nth_problem == 0) fail("log_every_nth_problem must be >= 1");
@@ -179,10 +178,7 @@ bool CameraCapture::OpenWithBackoff(const std::stop_token& stop) {
                     opened.error().message);
     }
     if (WaitOrStop(stop, backoff_)) return false;
-    const double grown = static_cast<double>(backoff_.count()) * options_.backoff_factor;
-    backoff_ = grown >= static_cast<double>(options_.max_backoff.count())
-                   ? options_.max_backoff
-                   : Duration(static_cast<Duration::rep>(grown));
+    backoff_ = platform::GrowBackoff(backoff_, options_.max_backoff, options_.backoff_factor);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "radcal/platform/backoff.hpp"
 #include "radcal/platform/ppoll_timeout.hpp"
 
 namespace radcal::serial {
@@ -29,9 +30,7 @@ bool SerialByteSourceOptions::IsValid(std::string* error) const {
   if (device_path.empty()) fail("device_path is empty");
   std::string port_error;
   if (!port.IsValid(&port_error)) fail(port_error);
-  if (initial_backoff <= Duration(0)) fail("initial_backoff must be > 0");
-  if (max_backoff < initial_backoff) fail("max_backoff must be >= initial_backoff");
-  if (!std::isfinite(backoff_factor) || backoff_factor < 1.0) fail("backoff_factor must be >= 1");
+  platform::CheckBackoff(initial_backoff, max_backoff, backoff_factor, fail);
   if (read_buffer_bytes == 0) fail("read_buffer_bytes must be > 0");
   if (error != nullptr) *error = reasons;
   return reasons.empty();
@@ -159,10 +158,7 @@ bool SerialByteSource::TryOpen() {
     }
     last_error_ = opened.error();
     next_attempt_ = now + backoff_;
-    const double grown = static_cast<double>(backoff_.count()) * options_.backoff_factor;
-    backoff_ = grown >= static_cast<double>(options_.max_backoff.count())
-                   ? options_.max_backoff
-                   : Duration(static_cast<Duration::rep>(grown));
+    backoff_ = platform::GrowBackoff(backoff_, options_.max_backoff, options_.backoff_factor);
     return false;
   }
   if (ever_connected_) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "radcal/can/ti_can_radar_decoder.hpp"
+#include "radcal/platform/backoff.hpp"
 
 namespace radcal::sources {
 
@@ -63,14 +64,6 @@ void PublishCanCounters(const can::TiCanRadarDecoderStats& stats, std::uint64_t 
   emitter.SetErrorCount("decode_errors", stats.decode_errors);
   emitter.SetErrorCount("missing_frames", stats.frame_number_gaps);
   emitter.SetErrorCount("implausible_stamps", implausible_stamps);
-}
-
-bool BackoffIsValid(Duration initial, Duration max, double factor, std::string* reasons) {
-  const std::size_t before = reasons->size();
-  if (initial <= Duration::zero()) AddReason(reasons, "initial_backoff must be > 0");
-  if (max < initial) AddReason(reasons, "max_backoff must be >= initial_backoff");
-  if (!std::isfinite(factor) || factor < 1.0) AddReason(reasons, "backoff_factor must be >= 1");
-  return reasons->size() == before;
 }
 
 }  // namespace
@@ -168,7 +161,8 @@ bool CanRadarSourceOptions::IsValid(std::string* error) const {
   if (!open_transport) AddReason(&reasons, "no transport opener");
   if (!clocks.monotonic || !clocks.realtime) AddReason(&reasons, "both host clocks are needed");
   if (receive_timeout <= Duration::zero()) AddReason(&reasons, "receive_timeout must be > 0");
-  BackoffIsValid(initial_backoff, max_backoff, backoff_factor, &reasons);
+  platform::CheckBackoff(initial_backoff, max_backoff, backoff_factor,
+                         [&reasons](const std::string& problem) { AddReason(&reasons, problem); });
   if (capacity == 0) AddReason(&reasons, "capacity must be >= 1");
   if (error != nullptr) *error = reasons;
   return reasons.empty();
@@ -213,10 +207,7 @@ Result<std::unique_ptr<RadarSource>> OpenCanRadarSource(CanRadarSourceOptions op
             if (!reopened.ok()) {
               emitter.CountError("open_failures");
               spdlog::debug("{}: reopen failed: {}", options.description, reopened.error().message);
-              const double grown = static_cast<double>(backoff.count()) * options.backoff_factor;
-              backoff = grown >= static_cast<double>(options.max_backoff.count())
-                            ? options.max_backoff
-                            : Duration(static_cast<Duration::rep>(grown));
+              backoff = platform::GrowBackoff(backoff, options.max_backoff, options.backoff_factor);
               continue;
             }
             spdlog::info("{}: transport reopened", options.description);
