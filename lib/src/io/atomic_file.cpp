@@ -12,6 +12,8 @@
 #include <string>
 #include <system_error>
 
+#include "temporary_files.hpp"
+
 namespace radcal::io {
 
 namespace {
@@ -56,22 +58,6 @@ std::string TemporaryPrefixFor(const std::filesystem::path& path) {
   return prefix;
 }
 
-/// A name no other writer uses at the same time: the process id, a per-process counter and a
-/// random number, so that two threads, two processes or a stale file from a crash never collide.
-std::filesystem::path TemporaryNameFor(const std::filesystem::path& path) {
-  static std::atomic<std::uint64_t> counter{0};
-  thread_local std::mt19937_64 random_bits{std::random_device{}()};
-  std::string name = TemporaryPrefixFor(path);
-  name += std::to_string(::getpid());
-  name += '.';
-  name += std::to_string(counter.fetch_add(1));
-  name += '.';
-  name += std::to_string(random_bits() % 1'000'000);
-  std::filesystem::path temporary = path;
-  temporary.replace_filename(name);
-  return temporary;
-}
-
 Status WriteAll(int fd, const char* data, std::size_t size, const std::filesystem::path& path) {
   while (size > 0) {
     const ssize_t written = ::write(fd, data, size);
@@ -89,14 +75,13 @@ Status WriteBytes(const std::filesystem::path& path, const char* data, std::size
   if (path.filename().empty()) {
     return Error{ErrorCode::kInvalidArgument, path.string() + ": not a file name"};
   }
-  const std::filesystem::path folder =
-      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const std::filesystem::path folder = internal::FolderOf(path);
 
   constexpr int kMaxAttempts = 16;
   int fd = -1;
   std::filesystem::path temporary_path;
   for (int attempt = 0; attempt < kMaxAttempts && fd < 0; ++attempt) {
-    temporary_path = TemporaryNameFor(path);
+    temporary_path = internal::TemporaryNameFor(path);
     // 0666 filtered by the umask: the permissions any new file would get.
     fd = ::open(temporary_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) return OsError(path, "create temporary file", errno);
@@ -144,8 +129,7 @@ Result<std::size_t> RemoveStaleTemporaryFiles(const std::filesystem::path& path)
   if (path.filename().empty()) {
     return Error{ErrorCode::kInvalidArgument, path.string() + ": not a file name"};
   }
-  const std::filesystem::path folder =
-      path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const std::filesystem::path folder = internal::FolderOf(path);
   const std::string prefix = TemporaryPrefixFor(path);
   std::size_t removed = 0;
   std::error_code error;
@@ -178,5 +162,27 @@ Error OsError(const std::filesystem::path& path, std::string_view step, int erro
   const ErrorCode code = error_number == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIoError;
   return Error{code, path.string() + ": " + std::string(step) + ": " + ErrnoText(error_number)};
 }
+
+namespace internal {
+
+std::filesystem::path TemporaryNameFor(const std::filesystem::path& path) {
+  static std::atomic<std::uint64_t> counter{0};
+  thread_local std::mt19937_64 random_bits{std::random_device{}()};
+  std::string name = TemporaryPrefixFor(path);
+  name += std::to_string(::getpid());
+  name += '.';
+  name += std::to_string(counter.fetch_add(1));
+  name += '.';
+  name += std::to_string(random_bits() % 1'000'000);
+  std::filesystem::path temporary = path;
+  temporary.replace_filename(name);
+  return temporary;
+}
+
+std::filesystem::path FolderOf(const std::filesystem::path& path) {
+  return path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+}
+
+}  // namespace internal
 
 }  // namespace radcal::io

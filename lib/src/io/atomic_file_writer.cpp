@@ -10,38 +10,10 @@
 #include <system_error>
 #include <utility>
 
+#include "radcal/io/atomic_file.hpp"
+#include "temporary_files.hpp"
+
 namespace radcal::io {
-namespace {
-
-Error OsError(const std::filesystem::path& path, std::string_view step, int error_number) {
-  const ErrorCode code = error_number == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIoError;
-  return Error{code, path.string() + ": " + std::string(step) + ": " +
-                         std::generic_category().message(error_number)};
-}
-
-/// A name no other writer uses at the same time: the process id, a per-process counter and a
-/// random number, so that two threads, two processes or a stale file from a crash never collide.
-std::filesystem::path TemporaryNameFor(const std::filesystem::path& path) {
-  static std::atomic<std::uint64_t> counter{0};
-  thread_local std::mt19937_64 random_bits{std::random_device{}()};
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".tmp.";
-  name += std::to_string(::getpid());
-  name += '.';
-  name += std::to_string(counter.fetch_add(1));
-  name += '.';
-  name += std::to_string(random_bits() % 1'000'000);
-  std::filesystem::path temporary = path;
-  temporary.replace_filename(name);
-  return temporary;
-}
-
-std::filesystem::path FolderOf(const std::filesystem::path& path) {
-  return path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-}
-
-}  // namespace
 
 Result<AtomicFileWriter> AtomicFileWriter::Create(const std::filesystem::path& path) {
   if (path.filename().empty()) {
@@ -49,7 +21,7 @@ Result<AtomicFileWriter> AtomicFileWriter::Create(const std::filesystem::path& p
   }
   constexpr int kMaxAttempts = 16;
   for (int attempt = 0; attempt < kMaxAttempts; ++attempt) {
-    std::filesystem::path temporary_path = TemporaryNameFor(path);
+    std::filesystem::path temporary_path = internal::TemporaryNameFor(path);
     // 0666 filtered by the umask: the permissions any new file would get.
     const int fd = ::open(temporary_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return AtomicFileWriter(fd, path, std::move(temporary_path));
@@ -140,16 +112,7 @@ Status AtomicFileWriter::Commit() {
   }
   temporary_path_.clear();
   // Makes the rename durable: the directory entry lives in the folder, not in the file.
-  const int dir_fd = ::open(FolderOf(path_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd < 0) return OsError(path_, "open folder for fsync", errno);
-  const int synced = ::fsync(dir_fd);
-  const int sync_errno = errno;
-  ::close(dir_fd);
-  // Some file systems cannot fsync a directory; the data itself is already synced.
-  if (synced != 0 && sync_errno != EINVAL && sync_errno != EROFS) {
-    return OsError(path_, "fsync folder", sync_errno);
-  }
-  return Status::Ok();
+  return SyncFolder(internal::FolderOf(path_));
 }
 
 }  // namespace radcal::io
