@@ -47,3 +47,12 @@ add_executable(radcal_sliding_window_bench sliding_window_bench.cpp)
 target_link_libraries(radcal_sliding_window_bench PRIVATE radcal_online radcal_sim
                                                           benchmark::benchmark_main
                                                           radcal_compile_options)
+
+add_executable(radcal_scenario_bench scenario_bench.cpp)
+target_link_libraries(radcal_scenario_bench PRIVATE radcal_sim benchmark::benchmark_main
+                                                    radcal_compile_options)
+
+add_executable(radcal_closed_form_bench closed_form_bench.cpp)
+target_link_libraries(radcal_closed_form_bench PRIVATE radcal_calib radcal_radar radcal_sim
+                                                       benchmark::benchmark_main
+                                                       radcal_compile_options)

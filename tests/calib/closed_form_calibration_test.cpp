@@ -288,29 +288,5 @@ TEST(ClosedFormTest, InvertedPosesAreNotReportedAsASuccess) {
   }
 }
 
-// Time of the closed form on a 60 s window (1200 radar frames, 1800 camera poses), Release build:
-// reported, and the result checked so that the measurement is of a working solve.
-TEST(ClosedFormTest, SixtySecondWindowTiming) {
-  const Scenario scenario = sim::GenerateScenario(
-      OptionsFor({"timing", TrajectoryProfile::kHandheld, MountingKind::kPerturbed, 28}));
-  const std::vector<ClosedFormRadarSample> samples = EgoVelocities(scenario);
-  const auto t0 = std::chrono::steady_clock::now();
-  const Result<CameraVelocity> camera = CameraVelocity::Fit(scenario.camera_poses);
-  const auto t1 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(camera.ok());
-  const Result<ClosedFormResult> result = SolveClosedForm(*camera, samples);
-  const auto t2 = std::chrono::steady_clock::now();
-  ASSERT_TRUE(result.ok());
-  const double fit_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  const double solve_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-  std::printf(
-      "[timing] 60 s: spline fit %.1f ms, closed form %.1f ms (%zu frames, %zu tau "
-      "evaluations)\n",
-      fit_ms, solve_ms, samples.size(), result->cost_curve.size());
-  RecordProperty("spline_fit_ms", std::to_string(fit_ms));
-  RecordProperty("closed_form_ms", std::to_string(solve_ms));
-  EXPECT_LT(ErrorsOf(*result, scenario).rotation_deg, 2.0);
-}
-
 }  // namespace
 }  // namespace radcal::calib

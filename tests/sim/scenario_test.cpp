@@ -5,7 +5,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <limits>
 #include <numbers>
 
@@ -492,31 +491,6 @@ TEST(ScenarioTest, AnHourOfMotionStaysInItsRoomAndKeepsExcitingEveryAxis) {
                    std::to_string(weakest_rotation_radps));
     EXPECT_GT(weakest_rotation_radps, 0.02) << ToString(profile);
     EXPECT_GT(weakest_translation_mps, 0.05) << ToString(profile);
-  }
-}
-
-/// CPU time of the calling thread [s]: unlike wall time it does not grow when other processes load
-/// the machine.
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// Keeps generation cheap enough to run inside other modules' tests. The budget is for an optimised,
-// uninstrumented build; sanitizers slow code several-fold.
-TEST(ScenarioTest, SixtySecondsGenerateWellUnderASecond) {
-  for (const bool pnp : {false, true}) {
-    ScenarioOptions options = ScenarioOptions::ForProfile(TrajectoryProfile::kHandheld, 45);
-    if (pnp) options.camera.source = CameraPoseSource::kCheckerboardPnp;
-    const double begin = ThreadCpuSeconds();
-    const Scenario scenario = GenerateScenario(options);
-    const double seconds = ThreadCpuSeconds() - begin;
-    RecordProperty(pnp ? "pnp_seconds" : "truth_seconds", std::to_string(seconds));
-    EXPECT_EQ(scenario.radar_frames.size(), 1200u);
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-    EXPECT_LT(seconds, pnp ? 1.0 : 0.5);
-#endif
   }
 }
 
