@@ -158,13 +158,12 @@ json ApplyCommand(const std::string& command, const json& request, std::size_t r
     channel->Pause();
   } else if (command == "resume") {
     channel->Resume();
-  } else if (command == "reject") {
-    if (Status rejected = supervisor.Reject(); !rejected.ok()) refuse(rejected.error());
-  } else if (command == "approve" || command == "rollback") {
+  } else if (command == "approve" || command == "reject" || command == "rollback") {
     const Timestamp now = estimator->data_time();
     Result<online::SupervisorEvent> event =
-        command == "approve" ? supervisor.Approve(now)
-                             : supervisor.Rollback(request.at("n").get<std::size_t>(), now);
+        command == "approve"  ? supervisor.Approve(now)
+        : command == "reject" ? supervisor.Reject(now)
+                              : supervisor.Rollback(request.at("n").get<std::size_t>(), now);
     if (event.ok()) {
       out["event"] = event->Describe();
       estimator->EmitCommandEvent(radar, *event);

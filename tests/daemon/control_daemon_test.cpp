@@ -252,6 +252,7 @@ TEST_F(ControlDaemon, RejectKeepsTheActiveCalibrationAndPauseResumeAreShown) {
   int exit_code = -1;
   const std::string rejected = RunRadcal("reject --socket " + socket_.string(), &exit_code);
   EXPECT_EQ(exit_code, 0) << rejected;
+  EXPECT_NE(rejected.find("calibration_rejected"), std::string::npos) << rejected;
   json radar = Ask({{"command", "status"}})["radars"][0];
   EXPECT_EQ(radar["state"], "calibrated");
   EXPECT_LT((RotationVectorRad(radar) - rotation_a_).norm(), 1e-9);
@@ -276,7 +277,15 @@ TEST_F(ControlDaemon, RejectKeepsTheActiveCalibrationAndPauseResumeAreShown) {
   ASSERT_TRUE(store.ok());
   Result<state::RadarState> stored = store->LoadRadar("radar0");
   ASSERT_TRUE(stored.ok());
-  EXPECT_TRUE(stored->history.entries.empty()) << "reject, pause and resume are no events";
+  ASSERT_EQ(stored->history.entries.size(), 1u) << "pause and resume are no events";
+  const state::HistoryEntry& entry = stored->history.entries[0];
+  EXPECT_EQ(entry.event, state::HistoryEvent::kCalibrationRejected);
+  EXPECT_EQ(entry.state, state::DaemonState::kCalibrated);
+  EXPECT_NE(entry.reason.find("rejected by the operator"), std::string::npos) << entry.reason;
+  EXPECT_TRUE(entry.calibration.is_object()) << "the discarded candidate";
+  ASSERT_TRUE(stored->active.has_value());
+  EXPECT_EQ(stored->active->state, state::DaemonState::kCalibrated);
+  EXPECT_FALSE(stored->active->resume.contains("candidate"));
 }
 
 TEST_F(ControlDaemon, AReplayServesNoSocketUnlessAsked) {

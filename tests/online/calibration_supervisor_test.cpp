@@ -217,7 +217,7 @@ TEST(CalibrationSupervisorTest, KnockWithHoldThenApprove) {
   const Tangent e = ErrorOf(*supervisor.active(), knocked);
   EXPECT_LT(e.dot(supervisor.active()->covariance.inverse() * e), 24.3);
   EXPECT_EQ(supervisor.history().size(), 1u);
-  EXPECT_FALSE(supervisor.Reject().ok());
+  EXPECT_FALSE(supervisor.Reject(Now(51)).ok());
 }
 
 // Hold policy, rejected: the old calibration stays, and knocked windows raise a new suspicion.
@@ -233,7 +233,16 @@ TEST(CalibrationSupervisorTest, KnockWithHoldThenReject) {
   feed.Window(knocked);
   feed.Window(knocked);
   ASSERT_EQ(supervisor.state(), State::kDrifted);
-  ASSERT_TRUE(supervisor.Reject().ok());
+  const Result<SupervisorEvent> rejected = supervisor.Reject(Now(40));
+  ASSERT_TRUE(rejected.ok()) << rejected.error().message;
+  EXPECT_EQ(rejected->kind, Kind::kCalibrationRejected);
+  EXPECT_EQ(rejected->rejection, RejectionReason::kRejectedByOperator);
+  EXPECT_EQ(rejected->state, State::kCalibrated);
+  EXPECT_EQ(rejected->time, Now(40));
+  ASSERT_TRUE(rejected->estimate.has_value());
+  EXPECT_GT(Minus(*rejected->estimate, before).norm(), 1e-3);
+  EXPECT_EQ(supervisor.rejections()[static_cast<std::size_t>(RejectionReason::kRejectedByOperator)],
+            1u);
   EXPECT_EQ(supervisor.state(), State::kCalibrated);
   EXPECT_EQ(supervisor.candidate(), nullptr);
   EXPECT_LE(Minus(*supervisor.active(), before).norm(), 1e-15);

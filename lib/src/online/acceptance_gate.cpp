@@ -70,6 +70,8 @@ const char* ToString(RejectionReason reason) {
       return "time_offset_uncertain";
     case RejectionReason::kInvalidWindow:
       return "invalid_window";
+    case RejectionReason::kRejectedByOperator:
+      return "rejected_by_operator";
     case RejectionReason::kCount:
       break;
   }

@@ -277,14 +277,21 @@ Result<SupervisorEvent> CalibrationSupervisor::Approve(Timestamp now) {
                "approved: " + adopted.estimate().Describe());
 }
 
-Status CalibrationSupervisor::Reject() {
-  if (state_ != SupervisorState::kDrifted) {
+Result<SupervisorEvent> CalibrationSupervisor::Reject(Timestamp now) {
+  if (state_ != SupervisorState::kDrifted || drift_.candidate().empty()) {
     return Error{ErrorCode::kFailedPrecondition,
                  std::string("no candidate waits for approval (state ") + ToString(state_) + ")"};
   }
+  const CalibrationEstimate discarded = drift_.candidate().estimate();
   drift_.Reset();
   state_ = SupervisorState::kCalibrated;
-  return Status::Ok();
+  ++rejections_[static_cast<std::size_t>(RejectionReason::kRejectedByOperator)];
+  SupervisorEvent event = Event(
+      SupervisorEventKind::kCalibrationRejected, now,
+      "rejected by the operator, the active calibration stays; discarded: " + discarded.Describe(),
+      discarded);
+  event.rejection = RejectionReason::kRejectedByOperator;
+  return event;
 }
 
 Result<SupervisorEvent> CalibrationSupervisor::Rollback(std::size_t n, Timestamp now) {

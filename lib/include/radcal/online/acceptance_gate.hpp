@@ -56,6 +56,7 @@ enum class RejectionReason {
   kTranslationUncertain,  // translation stddev above the limit
   kTimeOffsetUncertain,   // time offset stddev above the limit
   kInvalidWindow,         // the window's bounds are reversed (set by the supervisor)
+  kRejectedByOperator,    // a drift candidate discarded by CalibrationSupervisor::Reject
   kCount
 };
 
@@ -63,7 +64,7 @@ inline constexpr int kRejectionReasonCount = static_cast<int>(RejectionReason::k
 
 /// "none", "failed", "degenerate", "no_covariance", "static_scene_refused", "residual_too_low",
 /// "residual_too_high", "rotation_uncertain", "translation_uncertain", "time_offset_uncertain",
-/// "invalid_window".
+/// "invalid_window", "rejected_by_operator".
 const char* ToString(RejectionReason reason);
 
 struct Verdict {

@@ -154,9 +154,10 @@ class CalibrationSupervisor {
   /// other state.
   Result<SupervisorEvent> Approve(Timestamp now);
   /// Drifted (hold policy): discard the candidate and keep the active calibration, back to
-  /// calibrated (windows that still differ will raise a new suspicion). kFailedPrecondition in
+  /// calibrated (windows that still differ will raise a new suspicion): a calibration_rejected
+  /// event (kRejectedByOperator, counted) carrying the discarded candidate. kFailedPrecondition in
   /// any other state.
-  Status Reject();
+  Result<SupervisorEvent> Reject(Timestamp now);
   /// To the n-th previous active calibration (see the header comment); the current one becomes
   /// the most recent previous one. kOutOfRange for n > history().size().
   Result<SupervisorEvent> Rollback(std::size_t n, Timestamp now);
