@@ -5,6 +5,11 @@ target_compile_options(radcal_compile_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
   -Wimplicit-fallthrough)
+# Every target is compiled as threaded code (-pthread defines _REENTRANT): several dependencies
+# (LCM, GLib through OpenCV) bring the flag to some targets, and one set of macros everywhere lets
+# the precompiled headers (RadcalPrecompiledHeaders.cmake) serve every target.
+target_compile_options(radcal_compile_options INTERFACE -pthread)
+target_link_options(radcal_compile_options INTERFACE -pthread)
 if(RADCAL_WERROR)
   target_compile_options(radcal_compile_options INTERFACE -Werror)
 endif()

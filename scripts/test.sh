@@ -2,9 +2,8 @@
 # Sets up a fresh Debian 12 machine and runs radcal's test suite.
 #   scripts/test.sh          release build (warnings as errors) + all tests, incl. the format check
 #   scripts/test.sh asan     the same under AddressSanitizer + UndefinedBehaviorSanitizer, except
-#                            the statistical accuracy tests over long rendered or simulated
-#                            sequences (CMakePresets.json, asan test preset): they run the code
-#                            paths of the shorter tests many times over and take minutes there
+#                            the numeric modules' tests, the long daemon replays and the format
+#                            check (docs/building.md says why; CMakePresets.json, asan presets)
 # The tests on real captures read them from RADCAL_TEST_DATA (default: ../shared/data beside the
 # source tree) and skip when that folder is absent. Environment:
 #   RADCAL_TEST_DATA=DIR            the folder of the real captures

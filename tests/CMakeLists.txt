@@ -1,8 +1,18 @@
+# The numeric modules' tests (RADCAL_MATH_TESTS): geometry, splines, the simulator, the calibration,
+# rendering, fiducials and visual odometry. The asan preset leaves them out to keep CI within its
+# budget: they check numbers on fixed-size Eigen math over long sequences, which take minutes to
+# compile and to run under the sanitizers, while the code they cover also runs under the
+# sanitizers through the command-line, end-to-end and daemon tests (radcal calibrate,
+# camera-poses, simulate, every replay).
+option(RADCAL_MATH_TESTS "Build the tests of the numeric modules" ON)
+
 add_subdirectory(core)
-add_subdirectory(geometry)
-add_subdirectory(spline)
+if(RADCAL_MATH_TESTS)
+  add_subdirectory(geometry)
+  add_subdirectory(spline)
+  add_subdirectory(sim)
+endif()
 add_subdirectory(io)
-add_subdirectory(sim)
 add_subdirectory(platform)
 add_subdirectory(ti_mmwave)
 add_subdirectory(can)
@@ -11,11 +21,13 @@ add_subdirectory(radar)
 add_subdirectory(rosbag)
 add_subdirectory(replay)
 add_subdirectory(sources)
-add_subdirectory(calib)
+if(RADCAL_MATH_TESTS)
+  add_subdirectory(calib)
+  add_subdirectory(render)
+  add_subdirectory(fiducial)
+  add_subdirectory(vo)
+endif()
 add_subdirectory(camera)
-add_subdirectory(render)
-add_subdirectory(fiducial)
-add_subdirectory(vo)
 add_subdirectory(online)
 add_subdirectory(state)
 add_subdirectory(camera_capture)
