@@ -4,6 +4,7 @@
 // once, outside the timed loops, as the pipeline does before either stage.
 #include <benchmark/benchmark.h>
 
+#include <cstddef>
 #include <vector>
 
 #include "radcal/calib/camera_velocity.hpp"
@@ -58,13 +59,18 @@ void BM_ClosedForm60s(benchmark::State& state) {
     state.SkipWithError("the spline fit failed");
     return;
   }
+  std::size_t tau_evaluations = 0;
   for (auto _ : state) {
     radcal::Result<radcal::calib::ClosedFormResult> result =
         radcal::calib::SolveClosedForm(*camera, samples);
-    if (!result.ok()) state.SkipWithError("the closed form failed");
+    if (!result.ok()) {
+      state.SkipWithError("the closed form failed");
+      break;
+    }
+    tau_evaluations = result->cost_curve.size();
     benchmark::DoNotOptimize(result);
-    state.counters["tau_evaluations"] = static_cast<double>(result->cost_curve.size());
   }
+  state.counters["tau_evaluations"] = static_cast<double>(tau_evaluations);
   state.counters["radar_frames"] = static_cast<double>(samples.size());
 }
 BENCHMARK(BM_ClosedForm60s)->Unit(benchmark::kMillisecond);
